@@ -1,0 +1,77 @@
+"""Nearest-neighbour construction, vectorised over several start nodes at once."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import OptionError
+from .problem import Problem
+from .result import Outcome
+
+# Work budget (start nodes x n^2 matrix reads) for the default number of starts.
+_BUDGET = 1e8
+
+
+def nearest(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
+            starts: int | None = None) -> Outcome:
+    """Greedy nearest neighbour from several start nodes; keeps the cheapest result.
+
+    For an open path with a fixed start only that start is tried (the path must begin
+    there). Otherwise ``starts`` nodes are tried: all of them while ``starts * n^2 <= 1e8``
+    (n <= 464), else as many as fit that budget; the set always holds node 0 (or the fixed
+    start) and the rest are drawn by ``rng``. For a closed tour the best tour is rotated to
+    the fixed start. Ties between equally near nodes go to the lowest index.
+    """
+    c = problem.cost
+    n = problem.n
+    if not problem.closed and problem.start is not None:
+        cands = np.array([problem.start])
+    else:
+        k = _n_starts(n, starts)
+        first = problem.start if problem.start is not None else 0
+        if k >= n:
+            cands = np.arange(n)
+        else:
+            others = np.delete(np.arange(n), first)
+            cands = np.concatenate([[first], rng.choice(others, size=k - 1, replace=False)])
+    paths, costs = nearest_paths(c, cands, closed=problem.closed)
+    best = int(np.argmin(costs))
+    order = paths[best]
+    if problem.closed:
+        anchor = problem.start if problem.start is not None else 0
+        order = np.roll(order, -int(np.flatnonzero(order == anchor)[0]))
+    return Outcome(tuple(int(v) for v in order),
+                   message=f"best of {len(cands)} start node(s)")
+
+
+def _n_starts(n: int, starts: int | None) -> int:
+    if starts is None:
+        return int(min(n, max(1, _BUDGET // (n * n))))
+    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1:
+        raise OptionError(f"starts: expected a positive integer or None, got {starts!r}")
+    return int(min(n, starts))
+
+
+def nearest_paths(cost: np.ndarray, starts: np.ndarray,
+                  closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest-neighbour orders from each start at once: (k x n orders, k costs)."""
+    n = cost.shape[0]
+    k = len(starts)
+    rows = np.arange(k)
+    visited = np.zeros((k, n), dtype=bool)
+    paths = np.empty((k, n), dtype=np.intp)
+    total = np.zeros(k)
+    cur = np.asarray(starts, dtype=np.intp)
+    paths[:, 0] = cur
+    visited[rows, cur] = True
+    for step in range(1, n):
+        row = cost[cur]
+        row = np.where(visited, np.inf, row)
+        nxt = np.argmin(row, axis=1)
+        total += row[rows, nxt]
+        visited[rows, nxt] = True
+        paths[:, step] = nxt
+        cur = nxt
+    if closed:
+        total += cost[cur, paths[:, 0]]
+    return paths, total

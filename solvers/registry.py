@@ -1,0 +1,164 @@
+"""The solver registry: every solver described as data, imported only when used.
+
+Insertion order of ``SPECS`` is the listing order. A spec names a lazy ``"module:function"``
+entry point; the function is called as ``fn(problem, *, init, time_limit, rng, **options)``
+and returns an ``Outcome`` (see ``solvers.result``). ``init`` is the previous stage's order in
+a chain (None for the first stage).
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import importlib.util
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import MissingDependencyError, UnknownSolverError
+
+
+@dataclass(frozen=True)
+class Option:
+    """One option a solver declares: its name, default and a one-line meaning."""
+
+    name: str
+    default: Any
+    doc: str
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """What a solver is, needs and promises.
+
+    name: the registry key.
+    entry_point: ``"module:function"``, imported on first use.
+    description: one line.
+    scaling: how far it goes in practice (measured on this kind of 2-core machine).
+    needs_coords: needs ``Problem.features`` (x, y columns).
+    requires: the importable module it needs beyond the base install, or None.
+    extra: the pip extra that installs ``requires`` (``pip install htetran-opt[extra]``).
+    is_exact: proves optimality (reports OPTIMAL and a lower bound when it finishes).
+    can_construct: may be the first stage of a chain (builds an order from nothing).
+    can_improve: may be a later stage (starts from the previous stage's order).
+    options: the options it declares, with defaults.
+    default_time_limit: seconds used when ``solve`` gets ``time_limit=None`` (None: no limit).
+    licence: a note when the back-end's licence is not the project's (MIT).
+    """
+
+    name: str
+    entry_point: str
+    description: str
+    scaling: str
+    needs_coords: bool = False
+    requires: str | None = None
+    extra: str | None = None
+    is_exact: bool = False
+    can_construct: bool = True
+    can_improve: bool = False
+    options: tuple[Option, ...] = ()
+    default_time_limit: float | None = None
+    licence: str = ""
+
+    @property
+    def defaults(self) -> dict[str, Any]:
+        return {o.name: o.default for o in self.options}
+
+    @property
+    def installed(self) -> bool:
+        """Whether ``requires`` can be imported here (checked without importing it)."""
+        return self.requires is None or importlib.util.find_spec(self.requires) is not None
+
+    def load(self) -> Callable[..., Any]:
+        """Import and return the solver function (raises when its package is missing)."""
+        if not self.installed:
+            hint = f"pip install 'htetran-opt[{self.extra}]'" if self.extra else (
+                f"install the '{self.requires}' package")
+            raise MissingDependencyError(
+                f"solver '{self.name}' needs the optional package '{self.requires}': {hint}"
+            )
+        module_name, func_name = self.entry_point.split(":")
+        return getattr(importlib.import_module(module_name), func_name)
+
+
+@dataclass(frozen=True)
+class Availability:
+    """A registered solver and whether it can run here (``missing`` says what to install)."""
+
+    spec: SolverSpec
+    available: bool
+    missing: str | None = None
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+
+_LS_ROUNDS = Option("max_rounds", None,
+                    "stop after this many improving rounds (None: to a local optimum)")
+
+SPECS: dict[str, SolverSpec] = {}
+
+
+def register(spec: SolverSpec) -> SolverSpec:
+    """Add a spec (names are unique)."""
+    if spec.name in SPECS:
+        raise ValueError(f"solver '{spec.name}' is already registered")
+    SPECS[spec.name] = spec
+    return spec
+
+
+register(SolverSpec(
+    name="nearest",
+    entry_point="solvers.construct:nearest",
+    description="nearest-neighbour construction, best of several start nodes",
+    scaling="O(k n^2) for k starts; n = 5,000 in about a second with the default k",
+    options=(Option("starts", None,
+                    "start nodes tried; None: all while starts * n^2 <= 1e8, else as many as "
+                    "fit that budget (node 0 or the fixed start plus seeded random ones)"),),
+))
+register(SolverSpec(
+    name="2opt",
+    entry_point="solvers.local_search:two_opt",
+    description="2-opt (segment reversal, asymmetric-exact deltas); alone it starts from 'nearest'",
+    scaling="O(n^2) numpy per round, several moves per round; n = 1,000 in seconds",
+    can_improve=True,
+    options=(_LS_ROUNDS,),
+))
+register(SolverSpec(
+    name="oropt",
+    entry_point="solvers.local_search:or_opt",
+    description="Or-opt (move a segment of 1..segment_max nodes, no reversal); alone it starts "
+                "from 'nearest'",
+    scaling="O(segment_max n^2) numpy per round; n = 1,000 in seconds",
+    can_improve=True,
+    options=(_LS_ROUNDS, Option("segment_max", 3, "longest segment moved (1..3 is Or-opt)")),
+))
+
+
+def known_names() -> list[str]:
+    return list(SPECS)
+
+
+def get_spec(name: str) -> SolverSpec:
+    """The spec of one solver name (not a chain); unknown names list the known ones."""
+    spec = SPECS.get(name)
+    if spec is None:
+        close = difflib.get_close_matches(name, list(SPECS), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise UnknownSolverError(
+            f"unknown solver '{name}'{hint}; known solvers: {', '.join(SPECS)}"
+        )
+    return spec
+
+
+def available() -> list[Availability]:
+    """Every registered solver, in registry order, with whether it can run here."""
+    out = []
+    for spec in SPECS.values():
+        ok = spec.installed
+        missing = None
+        if not ok:
+            missing = f"htetran-opt[{spec.extra}]" if spec.extra else spec.requires
+        out.append(Availability(spec, ok, missing))
+    return out
