@@ -1,0 +1,264 @@
+"""Chains of segments: build, evaluate and sample a whole timed trajectory."""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from trajectories.dofs import N_DOF, Limits, as_poses
+from trajectories.errors import TrajectoryError
+from trajectories.profile import (
+    BLENDED,
+    PhaseSpec,
+    RuckigPlanner,
+    continuous_goal,
+    phase_specs,
+    to_dof_pieces,
+)
+from trajectories.sample import Samples, Track, check_rate, uniform_grid
+
+log = logging.getLogger(__name__)
+
+SEQUENTIAL = "sequential"
+MODES = (SEQUENTIAL, BLENDED)
+METHODS = ("ruckig", "ocp")
+
+
+@dataclass(frozen=True, eq=False)
+class Phase:
+    """One phase of a segment.
+
+    ``kind`` is "transformation", "orientation", "translation" or "blended"; ``t_start`` is
+    global [s]; ``pieces`` maps each DoF the phase moves to its ``(5, m)`` piece array (rows:
+    start local to the phase, p0, v0, a0, jerk; last column the hold at the goal).
+    ``min_duration`` is the phase's time-optimal duration; ``duration`` what was realised.
+    """
+
+    kind: str
+    segment: int
+    t_start: float
+    duration: float
+    min_duration: float
+    q_from: np.ndarray
+    q_to: np.ndarray
+    pieces: dict[int, np.ndarray] = field(repr=False)
+    method: str = "ruckig"
+
+    @property
+    def t_end(self) -> float:
+        return self.t_start + self.duration
+
+    @property
+    def dofs(self) -> tuple[int, ...]:
+        return tuple(sorted(self.pieces))
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """Motion between two consecutive waypoints.
+
+    ``q_start`` / ``q_goal`` are the planned poses (6,), with a continuous heading: the goal's
+    psi is the start's plus the shortest wrapped turn, so it may differ from the waypoint's psi
+    by a multiple of 2*pi. ``mode`` is the mode used; ``requested_mode`` the one asked for;
+    ``fallback_reason`` says why a requested blend was planned sequentially (else None).
+    """
+
+    index: int
+    q_start: np.ndarray
+    q_goal: np.ndarray
+    mode: str
+    requested_mode: str
+    fallback_reason: str | None
+    t_start: float
+    duration: float
+    min_duration: float
+    phases: tuple[Phase, ...]
+
+    @property
+    def t_end(self) -> float:
+        return self.t_start + self.duration
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A timed chain of rest-to-rest segments starting at ``q0`` at t = 0."""
+
+    q0: np.ndarray
+    segments: tuple[Segment, ...]
+    limits: Limits
+    speed: float = 1.0
+    method: str = "ruckig"
+
+    @property
+    def duration(self) -> float:
+        return self.segments[-1].t_end if self.segments else 0.0
+
+    @cached_property
+    def phases(self) -> tuple[Phase, ...]:
+        return tuple(p for s in self.segments for p in s.phases)
+
+    @cached_property
+    def _tracks(self) -> tuple[Track, ...]:
+        cols: list[list[np.ndarray]] = [[] for _ in range(N_DOF)]
+        for d in range(N_DOF):
+            cols[d].append(np.array([[0.0], [self.q0[d]], [0.0], [0.0], [0.0]]))
+        for ph in self.phases:
+            for d, pc in ph.pieces.items():
+                g = pc.copy()
+                g[0] += ph.t_start
+                cols[d].append(g)
+        tracks = []
+        for d in range(N_DOF):
+            m = np.concatenate(cols[d], axis=1)
+            tracks.append(Track(*(np.ascontiguousarray(r) for r in m)))
+        return tuple(tracks)
+
+    @cached_property
+    def _phase_index(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        starts = np.array([p.t_start for p in self.phases], dtype=float)
+        seg = np.array([p.segment for p in self.phases], dtype=np.int64)
+        kinds = tuple(p.kind for p in self.phases)
+        return starts, seg, kinds
+
+    def evaluate(self, t: object) -> Samples:
+        """State at arbitrary times ``t`` [s] (vectorised); before 0 / after the end it rests."""
+        tt = np.atleast_1d(np.asarray(t, dtype=float))
+        if tt.ndim != 1 or not np.all(np.isfinite(tt)):
+            raise TrajectoryError("t must be a 1-D array of finite times")
+        n = tt.shape[0]
+        q = np.empty((n, N_DOF))
+        qd = np.empty((n, N_DOF))
+        qdd = np.empty((n, N_DOF))
+        jerk = np.empty((n, N_DOF))
+        for d, tr in enumerate(self._tracks):
+            q[:, d], qd[:, d], qdd[:, d], jerk[:, d] = tr.evaluate(tt)
+        starts, seg, kinds = self._phase_index
+        if starts.size:
+            ph = np.searchsorted(starts, tt, side="right") - 1
+            np.clip(ph, 0, None, out=ph)
+            sg = seg[ph]
+        else:
+            ph = np.full(n, -1, dtype=np.int64)
+            sg = ph.copy()
+        return Samples(tt, q, qd, qdd, jerk, sg, ph, kinds)
+
+    def sample(self, rate_hz: float = 100.0) -> Samples:
+        """Uniform samples ``k / rate_hz`` from 0 until the first instant at or after the end."""
+        r = check_rate(rate_hz)
+        s = self.evaluate(uniform_grid(self.duration, r))
+        return Samples(s.t, s.q, s.qd, s.qdd, s.jerk, s.segment, s.phase, s.phase_kinds, r)
+
+
+def _check_mode(mode: object) -> str:
+    if mode not in MODES:
+        raise TrajectoryError(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
+    return str(mode)
+
+
+def _check_speed(speed: object) -> float:
+    try:
+        s = float(speed)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise TrajectoryError(f"speed must be a number in (0, 1], got {speed!r}") from None
+    if not (math.isfinite(s) and 0.0 < s <= 1.0):
+        raise TrajectoryError(f"speed must be in (0, 1], got {speed!r}")
+    return s
+
+
+def build_trajectory(
+    waypoints: object,
+    limits: Limits | None = None,
+    *,
+    mode: str = SEQUENTIAL,
+    blend_allowed: Sequence[bool] | None = None,
+    speed: float = 1.0,
+    method: str = "ruckig",
+    loads: object = None,
+    power_model: object = None,
+    ocp_nodes: int = 50,
+) -> Trajectory:
+    """Plan rest-to-rest segments through ``waypoints`` ((n, 6) poses: x, y, psi, h1, h2, h3).
+
+    See the package docstring for the meaning of every argument.
+    """
+    poses = as_poses(waypoints)
+    lim = Limits.default() if limits is None else limits
+    if not isinstance(lim, Limits):
+        lim = Limits.from_mapping(lim)
+    mode = _check_mode(mode)
+    speed = _check_speed(speed)
+    if method not in METHODS:
+        raise TrajectoryError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    n_seg = poses.shape[0] - 1
+    if blend_allowed is not None:
+        allowed = list(blend_allowed)
+        if len(allowed) != n_seg:
+            raise TrajectoryError(
+                f"blend_allowed has {len(allowed)} entries; need one per segment ({n_seg})"
+            )
+    else:
+        allowed = [True] * n_seg
+    seg_loads = None
+    if method == "ocp":
+        from trajectories.power import PowerModel, per_segment_loads
+
+        seg_loads = per_segment_loads(loads, n_seg)
+        power_model = PowerModel() if power_model is None else power_model
+
+    planner = RuckigPlanner()
+    segments: list[Segment] = []
+    t = 0.0
+    q = poses[0].copy()
+    for k in range(n_seg):
+        goal = continuous_goal(q, poses[k + 1])
+        used, reason = mode, None
+        if mode == BLENDED and not bool(allowed[k]):
+            used, reason = SEQUENTIAL, f"blend_allowed[{k}] is False (caller: blending not allowed)"
+            log.debug("segment %d: %s; planned sequentially", k, reason)
+        specs = phase_specs(q, goal, lim, used)
+        if method == "ocp" and speed < 1.0:
+            from trajectories.ocp import realise_segment_ocp
+
+            realised = realise_segment_ocp(
+                specs, planner, seg_loads[k], power_model, speed, ocp_nodes, k
+            )
+        else:
+            realised = _realise_ruckig(specs, planner, speed, k)
+        phases = []
+        t0 = t
+        for spec, (dur, tmin, pieces, meth) in zip(specs, realised):
+            phases.append(
+                Phase(spec.kind, k, t, dur, tmin, spec.q_from, spec.q_to, pieces, meth)
+            )
+            t += dur
+        segments.append(
+            Segment(
+                k, q.copy(), goal, used, mode, reason, t0, t - t0,
+                sum(p.min_duration for p in phases), tuple(phases),
+            )
+        )
+        q = goal
+    if poses.shape[0] > 1:
+        log.debug("planned %d segments, %.3f s", n_seg, t)
+    q0 = poses[0].copy()
+    return Trajectory(q0, tuple(segments), lim, speed, method)
+
+
+def _realise_ruckig(
+    specs: list[PhaseSpec], planner: RuckigPlanner, speed: float, k: int
+) -> list[tuple[float, float, dict[int, np.ndarray], str]]:
+    out = []
+    for spec in specs:
+        where = f"segment {k} ({spec.kind}): "
+        tmin, axis_pieces = planner.plan(spec, where=where)
+        dur = tmin
+        if speed < 1.0 and tmin > 0.0:
+            dur, axis_pieces = planner.plan(spec, min_duration=tmin / speed, where=where)
+        out.append((dur, tmin, to_dof_pieces(spec, axis_pieces), "ruckig"))
+    return out
+
