@@ -1,0 +1,84 @@
+"""The energy model of the paper (Eqs. 1–4) as a cost matrix over all pairs of tiles.
+
+E(s -> g) = E_tranl + E_tranf + E_ori with
+  E_tranl = Σ_b m_b ‖c_b^g − c_b^s‖,
+  E_tranf = T[shape_s, shape_g]   (Σ_b m_b Σ |θ| l, from ``morphology.transformation_table``),
+  E_ori   = K[shape_g] · |wrap(φ_g − φ_s)|  (K = Σ_b m_b l_b; the turn happens after the
+            shape change, so in the destination shape).
+Units: kg·m (the paper's "cost weight").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import HtetranError
+from .morphology import orientation_levers, transformation_table
+from .waypoints import Tiles
+
+TERMS = ("translation", "transformation", "orientation")
+
+
+def wrap_angle(a):
+    """Wrap into [-π, π)."""
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class EnergyModel:
+    masses: np.ndarray  # (4,)
+    transformation: np.ndarray  # (5, 5)
+    orientation: np.ndarray  # (5,)
+    profile: str
+
+    @classmethod
+    def build(cls, robot, profile: str = "paper") -> EnergyModel:
+        return cls(np.asarray(robot.blocks_kg, dtype=float), transformation_table(robot, profile),
+                   orientation_levers(robot, profile), profile)
+
+    def terms(self, tiles: Tiles, src, dst) -> np.ndarray:
+        """(3, m) translation, transformation and orientation energy of moves src[i] -> dst[i]."""
+        src, dst = np.asarray(src), np.asarray(dst)
+        d = np.linalg.norm(tiles.centroids[dst] - tiles.centroids[src], axis=-1)  # (m, 4)
+        tranl = d @ self.masses
+        tranf = self.transformation[tiles.morph[src], tiles.morph[dst]]
+        ori = self.orientation[tiles.morph[dst]] * np.abs(
+            wrap_angle(tiles.heading[dst] - tiles.heading[src]))
+        out = np.stack([tranl, tranf, ori])
+        out[:, src == dst] = 0.0
+        return out
+
+    def matrix(self, tiles: Tiles, *, chunk: int = 512) -> np.ndarray:
+        """Dense (n, n) cost matrix, row = source, column = destination; zero diagonal."""
+        n = len(tiles)
+        out = np.empty((n, n))
+        c = tiles.centroids
+        for lo in range(0, n, chunk):
+            hi = min(n, lo + chunk)
+            acc = np.zeros((hi - lo, n))
+            for b in range(4):
+                diff = c[None, :, b, :] - c[lo:hi, None, b, :]
+                acc += self.masses[b] * np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            acc += self.transformation[tiles.morph[lo:hi, None], tiles.morph[None, :]]
+            dphi = np.abs(wrap_angle(tiles.heading[None, :] - tiles.heading[lo:hi, None]))
+            acc += self.orientation[tiles.morph][None, :] * dphi
+            out[lo:hi] = acc
+        np.fill_diagonal(out, 0.0)
+        return out
+
+    def breakdown(self, tiles: Tiles, order, closed: bool = True) -> dict[str, float]:
+        """Per-term totals of a tour (closed) or path (open) through ``order``."""
+        order = np.asarray(order, dtype=np.int64)
+        if len(order) == 0:
+            return {t: 0.0 for t in TERMS} | {"total": 0.0}
+        if sorted(order.tolist()) != list(range(len(tiles))):
+            raise HtetranError("order must visit every tile exactly once")
+        src, dst = order[:-1], order[1:]
+        if closed and len(order) > 1:
+            src, dst = np.append(src, order[-1]), np.append(dst, order[0])
+        sums = self.terms(tiles, src, dst).sum(axis=1)
+        out = {t: float(v) for t, v in zip(TERMS, sums, strict=True)}
+        out["total"] = float(sums.sum())
+        return out

@@ -1,0 +1,146 @@
+"""ROS ``map_server`` maps (YAML + PGM/PNG) resampled onto the robot's lattice.
+
+Rule: a wedge is free only if every pixel it overlaps (with positive area, not merely by
+pixel centre) is free and known; unknown pixels count as blocked, and so does any part of a
+wedge that falls outside the image. Pixel classes follow map_server: in ``trinary`` and
+``scale`` modes the occupancy is p = (255 - v) / 255 (or v / 255 with ``negate: 1``),
+free when p < free_thresh; in ``raw`` mode the pixel value v is the occupancy in percent,
+free when v <= 100 * free_thresh.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .errors import MapError
+from .workspace import Workspace, _require_free
+
+REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
+
+
+def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
+    path = Path(yaml_path)
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise MapError(f"{path}: cannot read map file ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise MapError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(meta, dict):
+        raise MapError(f"{path}: expected a YAML mapping with keys {', '.join(REQUIRED)}")
+    for key in REQUIRED:
+        if key not in meta:
+            raise MapError(f"{path}: missing key '{key}'")
+    res = _positive(path, "resolution", meta["resolution"])
+    origin = meta["origin"]
+    if not isinstance(origin, list) or len(origin) != 3 or not all(
+        isinstance(v, int | float) for v in origin
+    ):
+        raise MapError(f"{path}: origin must be [x, y, yaw], got {origin!r}")
+    if abs(origin[2]) > 1e-9:
+        raise MapError(f"{path}: origin yaw {origin[2]} is not supported (rotate the map first)")
+    occ = _fraction(path, "occupied_thresh", meta["occupied_thresh"])
+    free_t = _fraction(path, "free_thresh", meta["free_thresh"])
+    if free_t > occ:
+        raise MapError(f"{path}: free_thresh {free_t} is above occupied_thresh {occ}")
+    negate = meta.get("negate", 0)
+    if negate not in (0, 1, True, False):
+        raise MapError(f"{path}: negate must be 0 or 1, got {negate!r}")
+    mode = meta.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapError(f"{path}: mode must be trinary, scale or raw, got {mode!r}")
+    image_path = (path.parent / str(meta["image"])).resolve()
+    pixels = _load_image(image_path)
+    ok = free_pixels(pixels, negate=bool(negate), free_thresh=free_t, mode=mode)
+    free = resample(ok, res, cell_size_m)
+    ws = Workspace(
+        free, cell_size_m, (float(origin[0]), float(origin[1])), path.stem,
+        {"source": str(path), "resolution_m": res, "image_shape": list(pixels.shape)},
+    )
+    return _require_free(ws, str(path))
+
+
+def _positive(path, key, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise MapError(f"{path}: {key} must be a positive number, got {value!r}")
+    return float(value)
+
+
+def _fraction(path, key, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value <= 1:
+        raise MapError(f"{path}: {key} must be a number in [0, 1], got {value!r}")
+    return float(value)
+
+
+def _load_image(image_path: Path) -> np.ndarray:
+    from PIL import Image, UnidentifiedImageError
+
+    if not image_path.is_file():
+        raise MapError(f"{image_path}: map image not found")
+    try:
+        with Image.open(image_path) as img:
+            img.load()
+            if img.mode in ("RGBA", "LA"):
+                img = img.convert("LA").getchannel(0)
+            elif img.mode not in ("L", "I", "I;16", "1"):
+                img = img.convert("L")
+            arr = np.asarray(img)
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        raise MapError(f"{image_path}: corrupt or unreadable image ({exc})") from None
+    if arr.ndim != 2 or arr.size == 0:
+        raise MapError(f"{image_path}: expected a non-empty grey image, got shape {arr.shape}")
+    return arr.astype(np.float64)
+
+
+def free_pixels(pixels: np.ndarray, *, negate: bool, free_thresh: float, mode: str) -> np.ndarray:
+    """Bool image (row 0 = top) of pixels that are free and known."""
+    if mode == "raw":
+        return (pixels >= 0) & (pixels <= 100 * free_thresh)
+    p = pixels / 255.0 if negate else (255.0 - pixels) / 255.0
+    return p < free_thresh
+
+
+def resample(ok: np.ndarray, res_m: float, cell_m: float) -> np.ndarray:
+    """Free wedges (ny, nx, 4) from a free-pixel image (row 0 = top) of pixel size res_m."""
+    rows, cols = ok.shape
+    nx = int(math.floor(cols * res_m / cell_m + 1e-9))
+    ny = int(math.floor(rows * res_m / cell_m + 1e-9))
+    free = np.ones((max(ny, 0), max(nx, 0), 4), dtype=bool)
+    if nx == 0 or ny == 0:
+        return free
+    bad_r, bad_c = np.nonzero(~ok)
+    if len(bad_r) == 0:
+        return free
+    s = res_m / cell_m  # pixel side in cell units
+    x0 = bad_c * s
+    y0 = (rows - 1 - bad_r) * s  # bottom edge of the pixel, image row 0 is the top
+    span = int(math.ceil(s)) + 1
+    for dx in range(span):
+        for dy in range(span):
+            cx = np.floor(x0).astype(np.int64) + dx
+            cy = np.floor(y0).astype(np.int64) + dy
+            inside = (cx >= 0) & (cx < nx) & (cy >= 0) & (cy < ny)
+            u0, v0 = x0 - cx, y0 - cy  # pixel square in the cell's local frame
+            for d in range(4):
+                hit = inside & _square_hits_wedge(u0, v0, s, d)
+                free[cy[hit], cx[hit], d] = False
+    return free
+
+
+def _square_hits_wedge(u0, v0, s, d):
+    """Does the square [u0, u0+s] x [v0, v0+s] overlap wedge d of the unit cell (area > 0)?
+
+    Turn the square by -d·90° about the cell centre so the wedge becomes S, then apply the
+    separating-axis test on the axes x, y, x - y and x + y with strict inequalities.
+    """
+    u1, v1 = u0 + s, v0 + s
+    for _ in range(d):  # rotate -90°: (x, y) -> (y, 1 - x) about (0.5, 0.5)
+        u0, v0, u1, v1 = v0, 1 - u1, v1, 1 - u0
+    return (
+        (u1 > 0) & (u0 < 1) & (v1 > 0) & (v0 < 0.5)
+        & (u1 - v0 > 0) & (u0 - v1 < 1) & (u1 + v1 > 0) & (u0 + v0 < 1)
+    )

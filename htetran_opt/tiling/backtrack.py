@@ -1,0 +1,81 @@
+"""The paper's backtracking tiler: exact cover by robot placements, region by region.
+
+Precomputed placements; branch on the most constrained open wedge; try only those of its
+placements that leave every other open wedge at least one placement (the prune: a branch
+dies as soon as some open wedge has none left). Regions are solved independently, smallest first.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..errors import TilingError
+from ..workspace import Workspace
+from .cover import CoverState
+from .model import Candidates, Tiling, candidates, from_choice
+
+
+def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float | None = None,
+                   cand: Candidates | None = None) -> Tiling:
+    cand = candidates(ws) if cand is None else cand
+    labels, k = ws.regions()
+    flat_labels = labels.ravel()
+    sizes = np.bincount(flat_labels, minlength=k + 1)[1:]
+    chosen: list[int] = []
+    steps_total = 0
+    t0 = time.perf_counter()
+    for region in 1 + np.argsort(sizes, kind="stable"):
+        size = int(sizes[region - 1])
+        if size % 4:
+            raise TilingError(
+                f"region {region} has {size} free wedges, not a multiple of 4: no exact tiling "
+                "(use the coverage tiler)"
+            )
+        rows = np.flatnonzero(flat_labels[cand.wedges[:, 0]] == region)
+        sub, steps = _solve_region(cand.wedges[rows], ws.free.size, flat_labels == region,
+                                   max_steps - steps_total, time_limit, t0)
+        steps_total += steps
+        if sub is None:
+            raise TilingError(
+                f"region {region} ({size // 4} tiles): no exact tiling found "
+                f"after {steps_total} backtracking steps"
+            )
+        chosen.extend(rows[sub].tolist())
+    return from_choice(ws, cand, np.array(chosen, dtype=np.int64), "backtrack",
+                       {"steps": steps_total, "wall_time_s": time.perf_counter() - t0})
+
+
+def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0):
+    """Depth-first search; returns (chosen local rows or None, steps)."""
+    state = CoverState(wedges, n_wedges, open_mask)
+    stack: list[list] = []  # frames: [options, next index, token]
+    steps = 0
+    while True:
+        w = state.most_constrained()
+        if w < 0:
+            return [int(f[0][f[1] - 1]) for f in stack], steps
+        options = state.rows_of(w)
+        if len(options):
+            dead = np.array([state.dead_after(int(r)) for r in options])
+            options = options[dead == 0]
+        stack.append([options, 0, None])
+        while True:  # advance the top frame, backtracking as needed
+            if steps >= max_steps or (
+                time_limit is not None and time.perf_counter() - t0 > time_limit
+            ):
+                return None, steps
+            frame = stack[-1]
+            if frame[2] is not None:
+                state.undo(frame[2])
+                frame[2] = None
+            if frame[1] < len(frame[0]):
+                r = int(frame[0][frame[1]])
+                frame[1] += 1
+                frame[2] = state.take(r)
+                steps += 1
+                break
+            stack.pop()
+            if not stack:
+                return None, steps

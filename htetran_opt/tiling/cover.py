@@ -1,0 +1,67 @@
+"""Incremental exact-cover state shared by the backtracking and greedy coverage tilers.
+
+Free wedges are columns, candidate placements rows (each covers 4 wedges). ``count[w]`` is
+the number of live placements that could still cover the open wedge ``w``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class CoverState:
+    def __init__(self, wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray):
+        self.rows = wedges  # (k, 4) wedge ids
+        k = len(wedges)
+        flat = wedges.ravel()
+        order = np.argsort(flat, kind="stable")
+        self.col_rows = (order // 4).astype(np.int64)  # rows touching each wedge, grouped
+        self.indptr = np.zeros(n_wedges + 1, dtype=np.int64)
+        np.add.at(self.indptr, flat + 1, 1)
+        np.cumsum(self.indptr, out=self.indptr)
+        self.alive = np.ones(k, dtype=bool)
+        self.count = np.diff(self.indptr).astype(np.int64)
+        self.open = open_mask.copy()  # free wedges still to decide
+        self.big = np.iinfo(np.int64).max
+
+    def rows_of(self, w: int) -> np.ndarray:
+        rs = self.col_rows[self.indptr[w]:self.indptr[w + 1]]
+        return rs[self.alive[rs]]
+
+    def most_constrained(self) -> int:
+        """The open wedge with the fewest live placements, or -1 when none is open."""
+        key = np.where(self.open, self.count, self.big)
+        w = int(np.argmin(key))
+        return w if self.open[w] else -1
+
+    def _conflicts(self, r: int) -> np.ndarray:
+        ws = self.rows[r]
+        rs = np.concatenate([self.col_rows[self.indptr[w]:self.indptr[w + 1]] for w in ws])
+        rs = np.unique(rs)
+        return rs[self.alive[rs]]
+
+    def dead_after(self, r: int) -> int:
+        """How many open wedges (outside row r) would have no placement left after taking r."""
+        killed = self._conflicts(r)
+        hit, times = np.unique(self.rows[killed].ravel(), return_counts=True)
+        mine = np.isin(hit, self.rows[r])
+        zero = (self.count[hit] - times == 0) & self.open[hit] & ~mine
+        return int(zero.sum())
+
+    def take(self, r: int):
+        killed = self._conflicts(r)
+        self.alive[killed] = False
+        np.subtract.at(self.count, self.rows[killed].ravel(), 1)
+        covered = self.rows[r]
+        self.open[covered] = False
+        return killed, covered
+
+    def undo(self, token) -> None:
+        killed, covered = token
+        self.alive[killed] = True
+        np.add.at(self.count, self.rows[killed].ravel(), 1)
+        self.open[covered] = True
+
+    def skip(self, w: int) -> None:
+        """Leave wedge w uncovered for good (greedy coverage only)."""
+        self.open[w] = False
