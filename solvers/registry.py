@@ -162,3 +162,30 @@ def available() -> list[Availability]:
             missing = f"htetran-opt[{spec.extra}]" if spec.extra else spec.requires
         out.append(Availability(spec, ok, missing))
     return out
+
+register(SolverSpec(
+    name="exact",
+    entry_point="solvers.exact:exact",
+    description="provably optimal: CP-SAT AddCircuit (max_lp subtour cuts) or DFJ cuts on HiGHS; "
+                "on a time limit the best order with its proven bound",
+    scaling="CP-SAT: energy-like ATSP n = 100 in ~10 s, n = 150 in ~70 s; random instances "
+            "are easier; HiGHS DFJ: n <= ~75",
+    is_exact=True,
+    can_improve=True,
+    options=(Option("backend", "cpsat", "'cpsat' (OR-Tools CP-SAT) or 'highs' (DFJ re-solve)"),
+             Option("workers", 2, "CP-SAT worker threads (1 uses linearization_level 2)")),
+))
+
+register(SolverSpec(
+    name="lkh",
+    entry_point="solvers.lkh:lkh",
+    description="LKH-3 via elkai (symmetric and asymmetric), in a child process by default",
+    scaling="sym n = 1,000: ~4.5 s per run; ATSP n = 200: ~1 s per run (runs=1)",
+    requires="elkai",
+    extra="lkh",
+    options=(Option("runs", 10, "independent LKH runs (LKH RUNS)"),
+             Option("max_trials", None, "trials per run (LKH MAX_TRIALS; None: LKH's default n)"),
+             Option("isolate", True, "run LKH in a child process so a C abort cannot kill the "
+                                     "caller")),
+    licence="LKH-3: free for academic and non-commercial use only",
+))
