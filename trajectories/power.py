@@ -109,7 +109,7 @@ class Loads:
         m = (1.0, 2.0, 1.0, 1.0)
         return cls(
             planar=tuple((mi, 1.0) for mi in m),
-            heading=tuple(zip(m, (0.12, 0.07, 0.12, 0.16))),
+            heading=tuple(zip(m, (0.12, 0.07, 0.12, 0.16), strict=True)),
             h1=((m[0], 0.099),),
             h2=((m[2], 0.11), (m[3], 0.25)),
             h3=((m[3], 0.11),),
@@ -269,9 +269,7 @@ def _aggregate(
     seg_e = np.bincount(
         phase_segment, weights=per_ph_group.sum(axis=1) + idle_ph, minlength=n_segments
     )[:n_segments]
-    seg_t = np.bincount(phase_segment, weights=phase_durations, minlength=n_segments)[
-        :n_segments
-    ]
+    seg_t = np.bincount(phase_segment, weights=phase_durations, minlength=n_segments)[:n_segments]
     return EnergyReport(
         time_s=float(total_time),
         energy_J=float(cat.sum()),

@@ -22,7 +22,7 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError
 from ruckig import Trajectory as _RuckigTrajectory
 
-from trajectories.dofs import HINGES, PSI, X, Y, Limits, wrap_angle
+from trajectories.dofs import HINGES, PSI, Limits, X, Y, wrap_angle
 from trajectories.errors import TrajectoryError
 
 log = logging.getLogger(__name__)
@@ -93,9 +93,9 @@ def continuous_goal(q_start: np.ndarray, q_goal: np.ndarray) -> np.ndarray:
     return g
 
 
-def phase_specs(q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, mode: str) -> list[
-    PhaseSpec
-]:
+def phase_specs(
+    q_start: np.ndarray, q_goal: np.ndarray, limits: Limits, mode: str
+) -> list[PhaseSpec]:
     """Phases of a segment. ``q_goal`` must already be continuous (see :func:`continuous_goal`).
 
     ``sequential`` gives exactly three phases (transformation, orientation, translation; a
@@ -160,7 +160,10 @@ class RuckigPlanner:
         duration = float(traj.duration)
         if not math.isfinite(duration) or duration < 0.0:
             raise TrajectoryError(f"{where}ruckig returned duration {duration}")
-        pieces = [_profile_pieces(p, a.delta, where) for p, a in zip(traj.profiles[0], spec.axes)]
+        pieces = [
+            _profile_pieces(p, a.delta, where)
+            for p, a in zip(traj.profiles[0], spec.axes, strict=True)
+        ]
         return duration, pieces
 
 
@@ -188,7 +191,7 @@ def _profile_pieces(profile: object, delta: float, where: str) -> np.ndarray:
 def to_dof_pieces(spec: PhaseSpec, axis_pieces: list[np.ndarray]) -> dict[int, np.ndarray]:
     """Map per-axis pieces onto the DoFs they drive; the final hold sits exactly on ``q_to``."""
     out: dict[int, np.ndarray] = {}
-    for ax, pc in zip(spec.axes, axis_pieces):
+    for ax, pc in zip(spec.axes, axis_pieces, strict=True):
         for dof, scale in ax.dofs:
             d = np.empty_like(pc)
             d[0] = pc[0]

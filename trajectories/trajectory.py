@@ -231,15 +231,21 @@ def build_trajectory(
             realised = _realise_ruckig(specs, planner, speed, k)
         phases = []
         t0 = t
-        for spec, (dur, tmin, pieces, meth) in zip(specs, realised):
-            phases.append(
-                Phase(spec.kind, k, t, dur, tmin, spec.q_from, spec.q_to, pieces, meth)
-            )
+        for spec, (dur, tmin, pieces, meth) in zip(specs, realised, strict=True):
+            phases.append(Phase(spec.kind, k, t, dur, tmin, spec.q_from, spec.q_to, pieces, meth))
             t += dur
         segments.append(
             Segment(
-                k, q.copy(), goal, used, mode, reason, t0, t - t0,
-                sum(p.min_duration for p in phases), tuple(phases),
+                k,
+                q.copy(),
+                goal,
+                used,
+                mode,
+                reason,
+                t0,
+                t - t0,
+                sum(p.min_duration for p in phases),
+                tuple(phases),
             )
         )
         q = goal
@@ -261,4 +267,3 @@ def _realise_ruckig(
             dur, axis_pieces = planner.plan(spec, min_duration=tmin / speed, where=where)
         out.append((dur, tmin, to_dof_pieces(spec, axis_pieces), "ruckig"))
     return out
-
