@@ -189,3 +189,55 @@ register(SolverSpec(
                                      "caller")),
     licence="LKH-3: free for academic and non-commercial use only",
 ))
+
+register(SolverSpec(
+    name="ortools",
+    entry_point="solvers.ortools_routing:ortools",
+    description="OR-Tools routing: first-solution strategy + guided local search to the time "
+                "limit (integer-scaled costs)",
+    scaling="5 s: 0 % to n = 70, ~1-3 % at n = 100-300, ~9-10 % at n = 1,000",
+    can_improve=True,
+    default_time_limit=5.0,
+    options=(Option("first_solution", "PATH_CHEAPEST_ARC", "FirstSolutionStrategy name"),
+             Option("metaheuristic", "GUIDED_LOCAL_SEARCH", "LocalSearchMetaheuristic name "
+                                                             "(GREEDY_DESCENT stops at a local "
+                                                             "optimum)"),
+             Option("solution_limit", None, "stop after this many solutions (None: time only)")),
+))
+
+register(SolverSpec(
+    name="aco",
+    entry_point="solvers.aco:aco",
+    description="elitist Ant System on directed pheromone (the paper's ACO baseline), seeded",
+    scaling="O(iterations x ants x n^2); n = 1,000: ~0.1 s per iteration with 20 ants",
+    can_improve=True,
+    options=(Option("ants", 20, "ants per iteration"),
+             Option("iterations", 100, "iterations (the time limit may stop it sooner)"),
+             Option("alpha", 1.0, "pheromone exponent"),
+             Option("beta", 3.0, "heuristic (1 / cost) exponent"),
+             Option("rho", 0.1, "evaporation rate per iteration, 0..1"),
+             Option("elite", 5.0, "weight of the best-so-far tour's deposit (ants' units)")),
+))
+
+_SWEEP_OPTS = (
+    Option("cell_m", None, "grid spacing in metres (None: median nearest-neighbour spacing)"),
+    Option("threshold_m", None, "the paper's rule: link to the next waypoint in sweep order "
+                                "nearer than this (None: pure sweep)"),
+)
+register(SolverSpec(
+    name="zigzag",
+    entry_point="solvers.sweep:zigzag",
+    description="boustrophedon rows over the waypoint coordinates (paper baseline; costs unused)",
+    scaling="O(n log n); O(n^2) with threshold_m",
+    needs_coords=True,
+    options=(Option("axis", "x", "'x': rows of constant y swept along x; 'y': columns"),
+             *_SWEEP_OPTS),
+))
+register(SolverSpec(
+    name="spiral",
+    entry_point="solvers.sweep:spiral",
+    description="outside-in spiral over the waypoint coordinates (paper baseline; costs unused)",
+    scaling="O(n log n); O(n^2) with threshold_m",
+    needs_coords=True,
+    options=_SWEEP_OPTS,
+))
