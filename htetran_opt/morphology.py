@@ -46,7 +46,7 @@ def _turn(points: np.ndarray, pivot: np.ndarray, angle: float) -> np.ndarray:
     return pivot + np.stack([c * d[..., 0] - s * d[..., 1], s * d[..., 0] + c * d[..., 1]], -1)
 
 
-def kinematic_swings(robot, src: str, dst: str) -> tuple[list[tuple[int, float, float]], np.ndarray]:
+def kinematic_swings(robot, src: str, dst: str) -> tuple[list, np.ndarray]:
     """Hinge turns h1, h2, h3 in that order, B2 still; returns the swings and final vertices.
 
     Each swing is (block index, |theta| rad, lever m): the block turns rigidly about the

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from .errors import MapError
 
 # Text-map characters -> blocked wedges (S, E, N, W). The four half cells are cut along a

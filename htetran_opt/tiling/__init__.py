@@ -26,10 +26,11 @@ __all__ = ["METHODS", "Candidates", "Tiling", "candidates", "check_tiling", "til
            "tile_backtrack", "tile_coverage", "tile_cpsat", "merge"]
 
 
-def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 20.0, seed: int = 0,
+def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: int = 0,
          exact_max_tiles: int = 300) -> Tiling:
     if method not in METHODS:
-        raise TilingError(f"unknown tiling method {method!r} (expected one of {', '.join(METHODS)})")
+        raise TilingError(
+            f"unknown tiling method {method!r} (expected one of {', '.join(METHODS)})")
     if method == "backtrack":
         result = tile_backtrack(ws, time_limit=time_limit)
     elif method == "cpsat":
@@ -76,8 +77,9 @@ def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int) -> 
 def merge(ws: Workspace, parts: list[Tiling], method: str) -> Tiling:
     """Join tilings of disjoint parts of ``ws`` into one tiling of ``ws``."""
     labels, _ = ws.regions()
-    cat = (lambda name, shape: np.concatenate([getattr(p, name) for p in parts])
-           if parts else np.zeros(shape, dtype=np.int64))
+    def cat(name, shape):
+        return (np.concatenate([getattr(p, name) for p in parts])
+               if parts else np.zeros(shape, dtype=np.int64))
     wedges = cat("wedges", (0, 4)).reshape(-1, 4)
     covered = np.zeros(ws.free.size, dtype=bool)
     covered[wedges.ravel()] = True

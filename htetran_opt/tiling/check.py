@@ -27,16 +27,19 @@ def check_tiling(tiling: Tiling) -> None:
             if not (0 <= cx < nx and 0 <= cy < ny):
                 raise TilingError(f"tile {i}: block B{b + 1} at cell ({cx}, {cy}) is off the map")
             if not ws.free[cy, cx, d]:
-                raise TilingError(f"tile {i}: block B{b + 1} lies on blocked wedge ({cx}, {cy}, {d})")
+                raise TilingError(
+                    f"tile {i}: block B{b + 1} lies on blocked wedge ({cx}, {cy}, {d})")
             wid = (cy * nx + cx) * 4 + d
             if int(tiling.wedges[i, b]) != wid:
                 raise TilingError(f"tile {i}: block B{b + 1} is not where its placement puts it")
             if seen[wid]:
-                raise TilingError(f"tile {i}: block B{b + 1} overlaps another tile at ({cx}, {cy}, {d})")
+                raise TilingError(
+                    f"tile {i}: block B{b + 1} overlaps another tile at ({cx}, {cy}, {d})")
             seen[wid] = True
     free = ws.free.ravel()
     uncovered = np.flatnonzero(free & ~seen)
     if not np.array_equal(np.sort(np.asarray(tiling.uncovered)), uncovered):
         raise TilingError(
-            f"reported {len(tiling.uncovered)} uncovered wedges, the checker counts {len(uncovered)}"
+            f"reported {len(tiling.uncovered)} uncovered wedges, "
+            f"the checker counts {len(uncovered)}"
         )

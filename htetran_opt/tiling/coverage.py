@@ -5,6 +5,9 @@ is left for it (no backtracking), choosing each time the placement that strands 
 other wedges. Then small windows around the uncovered wedges are re-solved by CP-SAT
 (maximum coverage inside the window, the rest of the tiling fixed) and kept when they cover
 more. No block is ever put on an obstacle: candidates only use free wedges.
+
+The repair stops after ``max_windows`` windows (deterministic, so the same seed gives the
+same tiling); ``time_limit`` is only a wall-clock safety cap, flagged in the stats when hit.
 """
 
 from __future__ import annotations
@@ -37,32 +40,37 @@ def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray) -> li
 
 
 def tile_coverage(ws: Workspace, *, repair: bool = True, window: int = 3,
-                  window_time_limit: float = 1.0, time_limit: float = 30.0, seed: int = 0,
+                  window_time_limit: float = 0.5, max_windows: int = 100,
+                  time_limit: float = 60.0, seed: int = 0,
                   cand: Candidates | None = None) -> Tiling:
     t0 = time.perf_counter()
     cand = candidates(ws) if cand is None else cand
     chosen = np.array(greedy_cover(cand.wedges, ws.free.size, ws.free.ravel()), dtype=np.int64)
     greedy_covered = 4 * len(chosen)
     windows = gained = 0
+    capped = False
     if repair:
-        chosen, windows, gained = _repair(ws, cand, chosen, window, window_time_limit,
-                                          time_limit - (time.perf_counter() - t0), seed)
+        chosen, windows, gained, capped = _repair(
+            ws, cand, chosen, window, window_time_limit, max_windows,
+            time_limit - (time.perf_counter() - t0), seed)
     stats = {
         "greedy_covered_wedges": greedy_covered,
         "repair_windows": windows,
         "repair_gained_wedges": gained,
+        "wall_capped": capped,
         "wall_time_s": time.perf_counter() - t0,
     }
     return from_choice(ws, cand, chosen, "coverage", stats)
 
 
-def _repair(ws, cand, chosen, radius, window_limit, budget, seed):
+def _repair(ws, cand, chosen, radius, window_limit, max_windows, budget, seed):
     """Re-solve windows of (2·radius+1)² cells around uncovered wedges with CP-SAT."""
-    ny, nx, _ = ws.free.shape
     t0 = time.perf_counter()
     windows = gained = 0
     tried: set[tuple[int, int]] = set()
-    while time.perf_counter() - t0 < budget:
+    while windows < max_windows:
+        if time.perf_counter() - t0 > budget:
+            return chosen, windows, gained, True
         covered = np.zeros(ws.free.size, dtype=bool)
         covered[cand.wedges[chosen].ravel()] = True
         holes = np.flatnonzero(ws.free.ravel() & ~covered)
@@ -86,15 +94,15 @@ def _repair(ws, cand, chosen, radius, window_limit, budget, seed):
         before = int(inside.sum())
         hint = np.searchsorted(local_rows, chosen[inside])
         sub = cand.subset(local_mask)
-        picked, info, _ = cover_max_cpsat(ws, time_limit=min(window_limit, budget), seed=seed,
-                                          hint=hint, cand=sub)
+        picked, _, _ = cover_max_cpsat(ws, time_limit=window_limit, seed=seed, hint=hint,
+                                       cand=sub)
         windows += 1
         tried.update(_cells_of(ws, cand.wedges[chosen[inside]]))
         if picked is not None and len(picked) > before:
             gained += 4 * (len(picked) - before)
             chosen = np.concatenate([keep, local_rows[picked]])
             tried.clear()  # the neighbourhood changed: earlier windows may now improve
-    return chosen, windows, gained
+    return chosen, windows, gained, False
 
 
 def _cells_of(ws, wedges):

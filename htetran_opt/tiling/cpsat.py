@@ -4,6 +4,12 @@ Exact: one Bool per placement, exactly one per free wedge; the objective counts 
 changes across neighbouring wedges of different tiles (the later tour pays an energy for
 every change of shape between neighbours), plus a small weight on heading changes.
 Coverage: at most one per wedge, maximise the covered wedges.
+
+Reproducibility: CP-SAT runs with ``interleave_search`` (deterministic with several workers)
+and stops on *deterministic* time (``time_limit`` is in CP-SAT's deterministic units, about
+a second each on these machines), so the same seed gives the same tiling whatever the load.
+A wall-clock cap of ``3 * time_limit + 10`` s guards against pathological models; a run cut by
+it is flagged in the stats (``wall_capped``) because it is no longer reproducible.
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ def _neighbour_pairs(mask: np.ndarray, nx: int) -> tuple[np.ndarray, np.ndarray]
     return np.concatenate(a), np.concatenate(b)
 
 
-def tile_cpsat(ws: Workspace, *, time_limit: float = 20.0, seed: int = 0, workers: int = 1,
+def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers: int = 2,
                shape_weight: int = 4, heading_weight: int = 1,
                morphologies: tuple[str, ...] | None = None,
                cand: Candidates | None = None) -> Tiling:
@@ -86,7 +92,7 @@ def _b2_heading(cand: Candidates) -> np.ndarray:
 
 
 def cover_max_cpsat(ws: Workspace, *, allowed: np.ndarray | None = None,
-                    time_limit: float = 10.0, seed: int = 0, workers: int = 1,
+                    time_limit: float = 10.0, seed: int = 0, workers: int = 2,
                     hint: np.ndarray | None = None, cand: Candidates | None = None):
     """Maximum coverage of the free (and allowed) wedges; returns (chosen rows, info)."""
     from ortools.sat.python import cp_model
@@ -112,14 +118,19 @@ def _solve(model, x, time_limit, seed, workers):
     from ortools.sat.python import cp_model
 
     solver = cp_model.CpSolver()
-    solver.parameters.max_time_in_seconds = float(time_limit)
-    solver.parameters.random_seed = int(seed)
-    solver.parameters.num_workers = int(workers)
+    params = solver.parameters
+    params.max_deterministic_time = float(time_limit)
+    params.max_time_in_seconds = 3.0 * float(time_limit) + 10.0
+    params.random_seed = int(seed)
+    params.num_workers = int(workers)
+    params.interleave_search = True
     t0 = time.perf_counter()
     status = solver.Solve(model)
+    wall = time.perf_counter() - t0
     info = {
         "status": solver.StatusName(status),
-        "wall_time_s": time.perf_counter() - t0,
+        "wall_time_s": wall,
+        "wall_capped": wall >= params.max_time_in_seconds * 0.99,
         "objective": solver.ObjectiveValue() if status in (cp_model.OPTIMAL, cp_model.FEASIBLE)
         else None,
         "bound": solver.BestObjectiveBound() if status in (cp_model.OPTIMAL, cp_model.FEASIBLE)

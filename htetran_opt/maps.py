@@ -1,0 +1,48 @@
+"""Finding a workspace: the built-in maps by name, or a file by its extension."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .errors import MapError
+from .rosmap import read_ros_map
+from .workspace import Workspace, from_array, from_text
+
+#: Built-in maps (package data): reconstructions of the paper's scenarios and testbed.
+DEFAULT_MAPS = {
+    "scenario1": "Fig. 9a-like room with a pillar and cut corners, 56 tiles",
+    "scenario2": "Fig. 9b-like room, 46 tiles",
+    "testbed": "the real-testbed-like room, 82 tiles",
+}
+DEFAULT_MAP = "scenario1"
+
+
+def load_map(spec: str | Path | None, cell_size_m: float) -> Workspace:
+    """``None`` or a built-in name, a ``.txt`` text map, a ROS ``.yaml`` map or a ``.npy`` array."""
+    if spec is None:
+        spec = DEFAULT_MAP
+    if isinstance(spec, str) and spec in DEFAULT_MAPS:
+        text = resources.files("htetran_opt").joinpath(f"data/maps/{spec}.txt").read_text()
+        return from_text(text, cell_size_m, where=spec, name=spec)
+    path = Path(spec)
+    if not path.exists():
+        raise MapError(
+            f"{path}: no such map file (built-in maps: {', '.join(DEFAULT_MAPS)})"
+        )
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        return read_ros_map(path, cell_size_m)
+    if suffix == ".npy":
+        try:
+            arr = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise MapError(f"{path}: not a readable .npy array ({exc})") from None
+        return from_array(arr, cell_size_m, name=path.stem)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MapError(f"{path}: cannot read text map ({exc})") from None
+    return from_text(text, cell_size_m, where=str(path), name=path.stem)

@@ -1,0 +1,112 @@
+"""plan.json: the plan as a document (schema in the README), and reading it back."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .errors import PlanFileError
+from .lattice import MORPHOLOGIES
+from .pipeline import Plan
+
+SCHEMA = "htetran-opt/plan/1"
+
+
+def plan_to_dict(plan: Plan) -> dict:
+    ws, tiles, tiling = plan.workspace, plan.tiles, plan.tiling
+    cx, cy, d = ws.wedge_of(tiling.uncovered)
+    free_area = ws.free_area_m2()
+    uncovered_area = len(tiling.uncovered) * ws.cell_size_m**2 / 4
+    return {
+        "schema": SCHEMA,
+        "map": ws.name,
+        "cell_size_m": ws.cell_size_m,
+        "origin": [float(ws.origin[0]), float(ws.origin[1])],
+        "grid_cells": [int(ws.shape[1]), int(ws.shape[0])],
+        "morphologies": list(MORPHOLOGIES),
+        "profile": plan.profile,
+        "solver": plan.solver,
+        "seed": plan.seed,
+        "closed": plan.closed,
+        "tiles": [
+            {
+                "index": i,
+                "morphology": MORPHOLOGIES[int(tiles.morph[i])],
+                "rotation": int(tiles.rot[i]),
+                "blocks": tiles.blocks[i].tolist(),
+                "waypoint": [float(tiles.xy[i, 0]), float(tiles.xy[i, 1]),
+                             float(tiles.heading[i])],
+                "region": int(tiling.region[i]),
+            }
+            for i in range(len(tiles))
+        ],
+        "order": list(plan.order),
+        "regions": [
+            {
+                "region": t.region,
+                "order": list(t.order),
+                "solver_result": None if t.result is None else t.result.to_dict(),
+            }
+            for t in plan.tours
+        ],
+        "cost": plan.cost,
+        "free_wedges": ws.n_free,
+        "covered_wedges": tiling.n_covered,
+        "uncovered_wedges": np.stack([cx, cy, d], axis=-1).tolist(),
+        "free_area_m2": free_area,
+        "uncovered_area_m2": uncovered_area,
+        "uncovered_share": uncovered_area / free_area if free_area else 0.0,
+        "tiling": {"method": tiling.method, "stats": _jsonable(tiling.stats)},
+        "timings_s": plan.timings_s,
+    }
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def read_plan(path: str | Path) -> dict:
+    """Load and validate a plan.json; errors name the file and the field."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except OSError as exc:
+        raise PlanFileError(f"{path}: cannot read plan file ({exc.strerror})") from None
+    except json.JSONDecodeError as exc:
+        raise PlanFileError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    if not isinstance(doc, dict):
+        raise PlanFileError(f"{path}: expected a JSON object")
+    for key in ("cell_size_m", "origin", "morphologies", "tiles", "order"):
+        if key not in doc:
+            raise PlanFileError(f"{path}: missing field '{key}'")
+    cell = doc["cell_size_m"]
+    if not isinstance(cell, int | float) or not math.isfinite(cell) or cell <= 0:
+        raise PlanFileError(f"{path}: cell_size_m must be a positive number, got {cell!r}")
+    tiles = doc["tiles"]
+    if not isinstance(tiles, list):
+        raise PlanFileError(f"{path}: tiles must be a list")
+    for i, t in enumerate(tiles):
+        if not isinstance(t, dict):
+            raise PlanFileError(f"{path}: tiles[{i}] must be an object")
+        if t.get("morphology") not in MORPHOLOGIES:
+            raise PlanFileError(
+                f"{path}: tiles[{i}].morphology {t.get('morphology')!r} is not a shape "
+                f"(expected one of {', '.join(MORPHOLOGIES)})"
+            )
+        wp = t.get("waypoint")
+        if not (isinstance(wp, list) and len(wp) == 3
+                and all(isinstance(v, int | float) and math.isfinite(v) for v in wp)):
+            raise PlanFileError(f"{path}: tiles[{i}].waypoint must be [x, y, heading_rad]")
+    order = doc["order"]
+    if not isinstance(order, list) or sorted(order) != list(range(len(tiles))):
+        raise PlanFileError(f"{path}: order must list every tile index exactly once")
+    return doc
