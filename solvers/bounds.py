@@ -10,8 +10,8 @@ they hold for open paths and fixed starts too.
   penalties; symmetric costs only; O(n^2) per iteration (n = 1,000: ~20 ms).
 * ``subtour_lp_bound``: the subtour-elimination LP relaxation (degree constraints plus DFJ
   cuts), modelled in cvxpy and solved by HiGHS; cuts are separated with Stoer-Wagner
-  minimum cuts of the support graph (every phase cut below 2 is added). Strongest (within ~1 % of the optimum on energy-like
-  instances); moderate n (a few hundred).
+  minimum cuts of the support graph (every phase cut below 2 is added). Strongest (within
+  ~1 % of the optimum on energy-like instances); moderate n (a few hundred).
 
 Every bound is valid at any stopping point (an LP stopped before all cuts are in is still a
 relaxation). For integer costs the bound is rounded up.

@@ -169,7 +169,8 @@ def parse_tsplib(text: str, source: str = "<string>") -> TSPLIBInstance | tuple[
     except KeyError:
         raise TSPLIBError(f"{source}: DIMENSION is missing") from None
     except ValueError:
-        raise TSPLIBError(f"{source}: DIMENSION {header['DIMENSION']!r} is not an integer") from None
+        raise TSPLIBError(
+            f"{source}: DIMENSION {header['DIMENSION']!r} is not an integer") from None
     if n < 1:
         raise TSPLIBError(f"{source}: DIMENSION must be >= 1, got {n}")
 
