@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
@@ -30,20 +29,18 @@ def write_csv(samples: Samples, path: Path, *, frame_id: str = "map") -> None:
     head = f"# {MAGIC}; frame_id={frame_id}; rate_hz={rate}; {_UNITS}\n"
     kinds = np.array(list(samples.phase_kinds) + [""], dtype=object)
     kind_col = kinds[np.where(samples.phase >= 0, samples.phase, len(kinds) - 1)]
-    num = np.column_stack([samples.t, samples.q, samples.qd, samples.qdd])
-    buf = io.StringIO()
-    np.savetxt(buf, num, fmt="%.17g", delimiter=",")
-    lines = buf.getvalue().splitlines()
-    seg = samples.segment
-    ph = samples.phase
+    num = np.column_stack([samples.t, samples.q, samples.qd, samples.qdd]).tolist()
+    # repr of a Python float is the shortest string that reads back to the same value
+    body = "".join(
+        ",".join(map(repr, row)) + f",{s},{p},{k}\n"
+        for row, s, p, k in zip(
+            num, samples.segment.tolist(), samples.phase.tolist(), kind_col, strict=True
+        )
+    )
     with open(path, "w", encoding="utf-8") as fh:
         fh.write(head)
         fh.write(",".join(COLUMNS) + "\n")
-        fh.write(
-            "".join(
-                f"{ln},{s},{p},{k}\n" for ln, s, p, k in zip(lines, seg, ph, kind_col, strict=True)
-            )
-        )
+        fh.write(body)
 
 
 def _meta(line: str, path: Path) -> dict[str, str]:

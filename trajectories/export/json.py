@@ -32,8 +32,8 @@ def write_json(samples: Samples, path: Path, *, frame_id: str = "map") -> None:
         "phase": samples.phase.tolist(),
         "phase_kinds": list(samples.phase_kinds),
     }
-    with open(path, "w", encoding="utf-8") as fh:
-        json.dump(doc, fh, separators=(",", ":"))
+    # json.dumps uses the C encoder; json.dump to a file would not
+    path.write_text(json.dumps(doc, separators=(",", ":")), encoding="utf-8")
 
 
 def read_json(path: Path) -> tuple[Samples, str]:

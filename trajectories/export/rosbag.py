@@ -37,10 +37,6 @@ def _typestore():
     return get_typestore(Stores.ROS2_HUMBLE)
 
 
-def _ns(x: float) -> int:
-    return int(round(x * 1e9))
-
-
 def write_rosbag(samples: Samples, path: Path, *, frame_id: str = "map", start_ns: int = 0) -> None:
     from rosbags.rosbag2 import Writer
 
@@ -67,51 +63,48 @@ def write_rosbag(samples: Samples, path: Path, *, frame_id: str = "map", start_n
     def stamp(ns: int):
         return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
-    def dur(x: float):
-        ns = _ns(x)
-        return Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-    t, q, qd, qdd = samples.t, samples.q, samples.qd, samples.qdd
+    # Python floats and precomputed stamps: building ~10 message objects per sample is the
+    # cost here, so avoid numpy scalars and repeated conversions inside the loop.
+    ns = np.round(np.asarray(samples.t) * 1e9).astype(np.int64)
+    secs, nsecs = np.divmod(ns, 1_000_000_000)
+    abs_secs, abs_nsecs = np.divmod(ns + start_ns, 1_000_000_000)
+    q, qd, qdd = samples.q.tolist(), samples.qd.tolist(), samples.qdd.tolist()
+    half = 0.5 * samples.q[:, 2]
+    sz, cw = np.sin(half).tolist(), np.cos(half).tolist()
     header = Header(stamp=stamp(start_ns), frame_id=frame_id)
     empty = np.zeros(0)
-    hinge_pts = [
-        JTP(
-            positions=q[i, 3:6].copy(),
-            velocities=qd[i, 3:6].copy(),
-            accelerations=qdd[i, 3:6].copy(),
-            effort=empty,
-            time_from_start=dur(t[i]),
+    hinge_pts, base_pts, poses = [], [], []
+    for i, (sec, nsec, asec, ansec) in enumerate(
+        zip(secs.tolist(), nsecs.tolist(), abs_secs.tolist(), abs_nsecs.tolist(), strict=True)
+    ):
+        qi, vi, ai = q[i], qd[i], qdd[i]
+        tfs = Duration(sec=sec, nanosec=nsec)
+        hinge_pts.append(
+            JTP(
+                positions=np.array(qi[3:]),
+                velocities=np.array(vi[3:]),
+                accelerations=np.array(ai[3:]),
+                effort=empty,
+                time_from_start=tfs,
+            )
         )
-        for i in range(len(t))
-    ]
-    half = 0.5 * q[:, 2]
-    sz, cw = np.sin(half), np.cos(half)
-    base_pts = []
-    poses = []
-    for i in range(len(t)):
-        rot = Quat(x=0.0, y=0.0, z=float(sz[i]), w=float(cw[i]))
+        rot = Quat(x=0.0, y=0.0, z=sz[i], w=cw[i])
         base_pts.append(
             MJTP(
-                transforms=[Transform(translation=Vec(x=q[i, 0], y=q[i, 1], z=0.0), rotation=rot)],
+                transforms=[Transform(translation=Vec(x=qi[0], y=qi[1], z=0.0), rotation=rot)],
                 velocities=[
-                    Twist(
-                        linear=Vec(x=qd[i, 0], y=qd[i, 1], z=0.0),
-                        angular=Vec(x=0.0, y=0.0, z=qd[i, 2]),
-                    )
+                    Twist(linear=Vec(x=vi[0], y=vi[1], z=0.0), angular=Vec(x=0.0, y=0.0, z=vi[2]))
                 ],
                 accelerations=[
-                    Twist(
-                        linear=Vec(x=qdd[i, 0], y=qdd[i, 1], z=0.0),
-                        angular=Vec(x=0.0, y=0.0, z=qdd[i, 2]),
-                    )
+                    Twist(linear=Vec(x=ai[0], y=ai[1], z=0.0), angular=Vec(x=0.0, y=0.0, z=ai[2]))
                 ],
-                time_from_start=dur(t[i]),
+                time_from_start=tfs,
             )
         )
         poses.append(
             PoseStamped(
-                header=Header(stamp=stamp(start_ns + _ns(t[i])), frame_id=frame_id),
-                pose=Pose(position=Point(x=q[i, 0], y=q[i, 1], z=0.0), orientation=rot),
+                header=Header(stamp=Time(sec=asec, nanosec=ansec), frame_id=frame_id),
+                pose=Pose(position=Point(x=qi[0], y=qi[1], z=0.0), orientation=rot),
             )
         )
     msgs = [
