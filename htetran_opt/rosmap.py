@@ -19,6 +19,9 @@ import yaml
 from .errors import MapError
 from .workspace import Workspace, _require_free
 
+# Overlaps thinner than this (cell units) are rounding, not area: pixel and cell edges that
+# coincide in exact arithmetic differ by ~1e-16 in floating point.
+_EPS = 1e-9
 REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
 
 
@@ -140,7 +143,8 @@ def _square_hits_wedge(u0, v0, s, d):
     u1, v1 = u0 + s, v0 + s
     for _ in range(d):  # rotate -90°: (x, y) -> (y, 1 - x) about (0.5, 0.5)
         u0, v0, u1, v1 = v0, 1 - u1, v1, 1 - u0
+    e = _EPS
     return (
-        (u1 > 0) & (u0 < 1) & (v1 > 0) & (v0 < 0.5)
-        & (u1 - v0 > 0) & (u0 - v1 < 1) & (u1 + v1 > 0) & (u0 + v0 < 1)
+        (u1 > e) & (u0 < 1 - e) & (v1 > e) & (v0 < 0.5 - e)
+        & (u1 - v0 > e) & (u0 - v1 < 1 - e) & (u1 + v1 > e) & (u0 + v0 < 1 - e)
     )

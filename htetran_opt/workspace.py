@@ -147,8 +147,8 @@ def to_text(ws: Workspace) -> str:
 def from_array(array, cell_size_m: float, *, origin=(0.0, 0.0), name: str = "<array>") -> Workspace:
     """A numpy array: (ny, nx) True/1 = free cells, or (ny, nx, 4) free wedges; row 0 = bottom."""
     arr = np.asarray(array)
-    if arr.dtype.kind not in "biu" and arr.dtype != bool:
-        raise MapError(f"{name}: array must be boolean or integer 0/1, got dtype {arr.dtype}")
+    if arr.dtype.kind not in "biuf":
+        raise MapError(f"{name}: array must hold numbers 0/1 or booleans, got dtype {arr.dtype}")
     if arr.ndim == 2:
         arr = np.repeat(arr[:, :, None], 4, axis=2)
     if arr.ndim != 3 or arr.shape[2] != 4:

@@ -1,0 +1,10 @@
+NAME: tsp_explicit_upper_row
+TYPE: TSP
+COMMENT: same matrix, UPPER_ROW, wrapped across lines on purpose
+DIMENSION: 5
+EDGE_WEIGHT_TYPE: EXPLICIT
+EDGE_WEIGHT_FORMAT: UPPER_ROW
+EDGE_WEIGHT_SECTION
+2 9 10
+7 6 4 3 8
+5 6
