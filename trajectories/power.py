@@ -193,7 +193,8 @@ def energy(
     """Integrate the power model over a :class:`~trajectories.trajectory.Trajectory` (sampled
     per phase at ``rate_hz`` with both phase ends included, trapezoid rule) or over given
     :class:`~trajectories.sample.Samples` (trapezoid between consecutive samples; each interval
-    counts for the phase of its left sample).
+    counts for the phase of its left sample; idle energy covers ``t[-1] - t[0]``, which for
+    ``Trajectory.sample`` may run up to one sample period past the end).
 
     ``loads``: one :class:`Loads` for all segments or one per segment.
     """
