@@ -12,7 +12,8 @@ which adds subtour cuts to the LP relaxation (the default LP keeps the weak assi
 The HiGHS back-end solves the assignment MIP, finds the subtours of its solution, adds a DFJ
 cut ``sum x[S, S] <= |S| - 1`` for each and re-solves until the solution is one tour. It works
 on float costs directly. On a time limit it returns the given order (or nearest neighbour)
-with the bound of the last relaxation.
+with the bound of the last relaxation. On a time limit either back-end's bound is raised to
+the assignment bound when that is higher.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import time
 
 import numpy as np
 
+from .bounds import assignment_bound
 from .closed_form import ClosedForm, closed_form
 from .errors import OptionError
 from .problem import Problem
@@ -42,11 +44,11 @@ def exact(problem: Problem, *, init=None, time_limit=None, rng: np.random.Genera
         raise OptionError(f"workers: expected a positive integer, got {workers!r}")
     cf = closed_form(problem)
     if backend == "cpsat":
-        return _cpsat(cf, init, time_limit, rng, int(workers))
+        return _cpsat(problem, cf, init, time_limit, rng, int(workers))
     return _highs(problem, cf, init, time_limit)
 
 
-def _cpsat(cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
+def _cpsat(problem: Problem, cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
     from ortools.sat.python import cp_model
 
     m = cf.m
@@ -61,12 +63,19 @@ def _cpsat(cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
                 lits[i, j] = lit
                 arcs.append((i, j, lit))
     model.AddCircuit(arcs)
-    model.Minimize(sum(int(sc.ints[i, j]) * lit for (i, j), lit in lits.items()))
-    if init is not None:
-        t = cf.encode(init)
-        used = set(zip(t.tolist(), np.roll(t, -1).tolist(), strict=True))
-        for key, lit in lits.items():
-            model.AddHint(lit, key in used)
+    keys = list(lits)
+    model.Minimize(cp_model.LinearExpr.WeightedSum(
+        [lits[k] for k in keys], [int(sc.ints[k]) for k in keys]))
+    if init is None:
+        from .construct import nearest
+
+        init, hint_name = nearest(problem, rng=rng).order, "nearest neighbour"
+    else:
+        hint_name = "the given order"
+    t = cf.encode(init)
+    used = set(zip(t.tolist(), np.roll(t, -1).tolist(), strict=True))
+    for key, lit in lits.items():
+        model.AddHint(lit, key in used)
     solver = cp_model.CpSolver()
     prm = solver.parameters
     prm.num_workers = workers
@@ -81,6 +90,13 @@ def _cpsat(cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
     code = solver.Solve(model)
     name = solver.StatusName(code)
     if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        if code == cp_model.UNKNOWN and time_limit is not None:
+            bound_int = solver.BestObjectiveBound()
+            lb = max(0.0, (bound_int - m * 0.5 * (not sc.exact)) / sc.scale,
+                     assignment_bound(cf.matrix))
+            return Outcome(tuple(init), Status.TIME_LIMIT, lb,
+                           f"CP-SAT found no tour within the time limit; the order is its hint "
+                           f"({hint_name})")
         return Outcome((), Status.FAILED, message=f"CP-SAT status {name}: no tour found")
     succ = {i: j for (i, j), lit in lits.items() if solver.BooleanValue(lit)}
     tour = [0]
@@ -89,6 +105,8 @@ def _cpsat(cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
     bound_int = solver.BestObjectiveBound()
     lb = max(0.0, (bound_int - m * 0.5 * (not sc.exact)) / sc.scale)
     status = Status.OPTIMAL if code == cp_model.OPTIMAL else Status.TIME_LIMIT
+    if status is Status.TIME_LIMIT:
+        lb = max(lb, assignment_bound(cf.matrix))
     msg = f"CP-SAT {name} in {solver.WallTime():.3g} s; {sc.describe(m)}"
     return Outcome(cf.decode(tour), status, lb, msg)
 
@@ -171,6 +189,7 @@ def _highs(problem: Problem, cf: ClosedForm, init, time_limit) -> Outcome:
         from .construct import nearest
 
         init = nearest(problem, rng=np.random.default_rng(0)).order
+    lower = max(lower or 0.0, assignment_bound(cf.matrix))
     return Outcome(tuple(init), Status.TIME_LIMIT, lower,
                    f"HiGHS DFJ stopped by the time limit after {cuts} subtour cut(s); "
                    "order is the given one (or nearest neighbour)")
