@@ -40,7 +40,7 @@ def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray) -> li
 
 
 def tile_coverage(ws: Workspace, *, repair: bool = True, window: int = 3,
-                  window_time_limit: float = 0.5, max_windows: int = 100,
+                  window_time_limit: float = 0.2, max_windows: int = 60,
                   time_limit: float = 60.0, seed: int = 0,
                   cand: Candidates | None = None) -> Tiling:
     t0 = time.perf_counter()
@@ -68,12 +68,15 @@ def _repair(ws, cand, chosen, radius, window_limit, max_windows, budget, seed):
     t0 = time.perf_counter()
     windows = gained = 0
     tried: set[tuple[int, int]] = set()
+    # a wedge no placement can cover ("dead") is a hole forever: no window around it helps
+    coverable = np.zeros(ws.free.size, dtype=bool)
+    coverable[cand.wedges.ravel()] = True
     while windows < max_windows:
         if time.perf_counter() - t0 > budget:
             return chosen, windows, gained, True
         covered = np.zeros(ws.free.size, dtype=bool)
         covered[cand.wedges[chosen].ravel()] = True
-        holes = np.flatnonzero(ws.free.ravel() & ~covered)
+        holes = np.flatnonzero(ws.free.ravel() & ~covered & coverable)
         cx, cy, _ = ws.wedge_of(holes)
         centres = [(int(a), int(b)) for a, b in zip(cx, cy, strict=True) if (a, b) not in tried]
         if not centres:
@@ -95,7 +98,7 @@ def _repair(ws, cand, chosen, radius, window_limit, max_windows, budget, seed):
         hint = np.searchsorted(local_rows, chosen[inside])
         sub = cand.subset(local_mask)
         picked, _, _ = cover_max_cpsat(ws, time_limit=window_limit, seed=seed, hint=hint,
-                                       cand=sub)
+                                       cand=sub, workers=1)
         windows += 1
         tried.update(_cells_of(ws, cand.wedges[chosen[inside]]))
         if picked is not None and len(picked) > before:
