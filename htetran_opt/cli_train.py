@@ -1,0 +1,182 @@
+"""``htetran-opt train``: train the RL-PPO pointer-network policy on random tilesets.
+
+Training data are random tilesets of the project's own map generator and tiler
+(``instances.random_tileset``) with the paper's energy matrix. Generating a tileset takes
+tens of milliseconds, so a pool of tilesets (``--pool`` of them, each of 1.6x the largest
+curriculum size) is generated once and a few are replaced every batch; each training
+instance is the compact cluster of N tiles nearest a random tile of a pool tileset, with its
+energy sub-matrix (the energy of a move depends only on its two tiles). The progress bar
+(stderr) shows the mean rollout cost and the greedy policy's mean gap to ``nearest+oropt`` on
+a fixed validation set of ``--val-size`` tilesets of ``--tiles`` tiles.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+import solvers
+
+VAL_SEED = 10_000  # validation tilesets use seeds VAL_SEED + i (benchmarks use others)
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "train", help="train the rl-ppo policy on random tilesets",
+        description="Train the RL-PPO pointer network (paper §4) with PPO on random "
+                    "tilesets; writes periodic checkpoints and a .best.pt beside --out.")
+    p.add_argument("--tiles", type=int, required=True,
+                   help="tile count of the validation set (and of training without "
+                        "--curriculum)")
+    p.add_argument("--steps", type=int, default=2000, help="batches in all (default 2000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", default="rl_ppo.pt", help="checkpoint file (default rl_ppo.pt)")
+    p.add_argument("--resume", default=None, metavar="CKPT", help="continue from a checkpoint")
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--curriculum", default=None, metavar="N1,N2,...",
+                   help="tile counts trained in turn, equal shares of the steps (e.g. 20,50)")
+    p.add_argument("--device", default=None, help="torch device (default: cuda if present, "
+                                                  "else cpu)")
+    p.add_argument("--val-size", type=int, default=32, help="validation tilesets (default 32)")
+    p.add_argument("--pool", type=int, default=256, help="tilesets in the pool (default 256)")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="stop after this many seconds (with a checkpoint)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a PPOConfig setting, repeatable (e.g. --set epochs=2)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+class TilesetPool:
+    """A pool of random tilesets with their energy matrices; call it as the train sampler."""
+
+    def __init__(self, seed: int, n_max: int, size: int = 256, refresh: int = 2,
+                 profile: str = "paper"):
+        from .energy import EnergyModel
+        from .robot import load_robot
+
+        self.model = EnergyModel.build(load_robot(), profile)
+        self.rng = np.random.default_rng([seed, 1])
+        self.n_pool = int(np.ceil(1.6 * n_max))
+        self.refresh = refresh
+        self.pool = [self._make() for _ in range(max(1, size))]
+
+    def _make(self):
+        from .instances import random_tileset
+
+        tiles = random_tileset(self.rng, self.n_pool)
+        return tiles.features(), self.model.matrix(tiles)
+
+    def __call__(self, rng: np.random.Generator, count: int, n: int):
+        if n > self.n_pool:
+            raise solvers.OptionError(f"tile count {n} exceeds the pool's {self.n_pool}")
+        for _ in range(self.refresh):
+            self.pool[int(self.rng.integers(len(self.pool)))] = self._make()
+        feats = np.empty((count, n, 4))
+        costs = np.empty((count, n, n))
+        for i, p in enumerate(rng.integers(len(self.pool), size=count)):
+            f, c = self.pool[p]
+            centre = int(rng.integers(len(f)))
+            dist = np.linalg.norm(f[:, :2] - f[centre, :2], axis=1)
+            keep = np.sort(np.argsort(dist, kind="stable")[:n])
+            feats[i] = f[keep]
+            costs[i] = c[np.ix_(keep, keep)]
+        return feats, costs
+
+
+def validation_set(n: int, size: int, profile: str = "paper"):
+    """``size`` tilesets of ``n`` tiles (seeds VAL_SEED + i) and their nearest+oropt costs."""
+    from solvers.rl.train import Validation
+
+    from .energy import EnergyModel
+    from .instances import random_tileset
+    from .robot import load_robot
+
+    model = EnergyModel.build(load_robot(), profile)
+    feats, costs, ref = [], [], []
+    for i in range(size):
+        tiles = random_tileset(VAL_SEED + i, n)
+        c = model.matrix(tiles)
+        feats.append(tiles.features())
+        costs.append(c)
+        ref.append(solvers.solve(solvers.Problem(c), "nearest+oropt").cost)
+    return Validation(np.stack(feats), np.stack(costs), np.array(ref), True, "nearest+oropt")
+
+
+def _settings(pairs: list[str]) -> dict:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise solvers.OptionError(f"--set: expected KEY=VALUE, got {pair!r}")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+def _curriculum(text: str | None, tiles: int) -> list[int]:
+    if text is None:
+        return [tiles]
+    try:
+        sizes = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise solvers.OptionError(
+            f"--curriculum: expected comma-separated tile counts, got {text!r}") from None
+    if not sizes:
+        raise solvers.OptionError(f"--curriculum: no tile counts in {text!r}")
+    return sizes
+
+
+def run(args) -> int:
+    import importlib.util
+
+    if importlib.util.find_spec("torch") is None:
+        raise solvers.MissingDependencyError(
+            "htetran-opt train needs torch: pip install 'htetran-opt[rl]'")
+    from solvers.rl.config import PPOConfig
+    from solvers.rl.train import train
+
+    if args.tiles < 4:
+        raise solvers.OptionError(f"--tiles: expected at least 4, got {args.tiles}")
+    curriculum = _curriculum(args.curriculum, args.tiles)
+    cfg = PPOConfig.from_dict(PPOConfig().to_dict() | {"seed": args.seed,
+                                                       "threads": args.threads}
+                              | _settings(args.set))
+    log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    log(f"train: generating a pool of {args.pool} tilesets and {args.val_size} validation "
+        f"tilesets of {args.tiles} tiles ...")
+    pool = TilesetPool(args.seed, max(curriculum + [args.tiles]), args.pool)
+    val = validation_set(args.tiles, args.val_size) if args.val_size > 0 else None
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=args.steps, file=sys.stderr, unit="batch", dynamic_ncols=True)
+
+    def progress(info: dict) -> None:
+        if bar is None:
+            return
+        bar.n = info["step"]
+        gap = info["gap"]
+        bar.set_postfix(n=info["n"], cost=f"{info['cost']:.2f}",
+                        reward=f"{info['reward_per_tile']:.3f}",
+                        gap="-" if gap is None else f"{100 * gap:.2f}%",
+                        best="-" if info["best_gap"] is None else f"{100 * info['best_gap']:.2f}%",
+                        refresh=False)
+        bar.refresh()
+
+    try:
+        report = train(pool, steps=args.steps, cfg=cfg, curriculum=curriculum, out=args.out,
+                       resume=args.resume, validation=val, progress=progress,
+                       device=args.device, threads=args.threads, time_limit_s=args.time_limit)
+    finally:
+        if bar is not None:
+            bar.close()
+    best = "-" if report.best_gap is None else f"{100 * report.best_gap:.2f} %"
+    print(f"trained {report.step}/{report.steps} batches in {report.wall_s:.0f} s; best "
+          f"greedy gap to nearest+oropt on {args.val_size} x {args.tiles} tiles: {best}")
+    print(f"wrote {report.out}" + (f", {report.best_out}" if report.best_out else ""))
+    return 0
