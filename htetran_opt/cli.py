@@ -62,38 +62,50 @@ def _add_plan(sub) -> None:
     p.add_argument("--time-limit", type=float, default=None, help="solver time limit [s]")
     p.add_argument("--open", action="store_true", help="open path instead of a closed tour")
     p.add_argument("--quiet", action="store_true")
+    from .cli_export import add_motion_options
+
+    add_motion_options(p)
 
 
 def _run_plan(args) -> int:
+    from .cli_export import check_motion_args, export_writers, parse_formats
     from .maps import load_map
+    from .motion import plan_motion
     from .pipeline import plan
     from .planfile import plan_to_dict
     from .robot import load_robot
 
     progress = args.progress
+    args.export_formats = parse_formats(args.export)
+    check_motion_args(args)
     robot = load_robot(args.robot)
     progress("reading map")
     ws = load_map(args.map, robot.cell_size_m)
     result = plan(ws, robot, solver=args.solver, profile=args.profile, tiling_method=args.tiling,
                   seed=args.seed, time_limit=args.time_limit, closed=not args.open,
                   progress=progress)
-    progress("writing plan.json, plan.png")
-    doc = plan_to_dict(result)
-    written = _write_outputs(args, result, doc)
+    progress(f"trajectory ({args.mode})")
+    motion = plan_motion(result, mode=args.mode, speed=args.speed)
+    progress("writing plan.json, plan.png" + "".join(f", {f}" for f in args.export_formats))
+    files = export_writers(motion, args.export_formats, args.rate)
+    doc = plan_to_dict(result, motion, export_files=list(files) if files else None,
+                       export_rate_hz=args.rate if files else None)
+    written = _write_outputs(args, result, doc, files)
     progress.finish()
     _summary(doc, written)
     return 0
 
 
-def _write_outputs(args, result, doc):
-    from .outdir import write_all
+def _write_outputs(args, result, doc, extra=None):
+    from .cli_export import write_outputs
     from .render import render_plan
 
     writers = {
         "plan.json": lambda p: p.write_text(json.dumps(doc, indent=1)),
         "plan.png": lambda p: render_plan(result, p),
+        **(extra or {}),
     }
-    return write_all(args.out, writers)
+    return write_outputs(args.out, writers)
 
 
 def _summary(doc: dict, written) -> None:
@@ -105,6 +117,11 @@ def _summary(doc: dict, written) -> None:
     print(f"tour by {doc['solver']} ({doc['profile']} profile): cost {c['total']:.3f} = "
           f"translation {c['translation']:.3f} + transformation {c['transformation']:.3f} + "
           f"orientation {c['orientation']:.3f}")
+    if "trajectory" in doc:
+        from .cli_export import summary_lines
+
+        for line in summary_lines(doc["trajectory"]):
+            print(line)
     print("wrote " + ", ".join(str(p) for p in written))
 
 
@@ -121,7 +138,8 @@ def _run_solvers(args) -> int:
 
 
 #: Subcommands that live in their own modules: each has add_parser(sub) and run(args).
-COMMAND_MODULES: dict[str, str] = {"tsp": "cli_tsp", "train": "cli_train"}
+COMMAND_MODULES: dict[str, str] = {"tsp": "cli_tsp", "train": "cli_train",
+                                   "export": "cli_export"}
 
 
 def _command_module(command: str):

@@ -15,12 +15,15 @@ from .pipeline import Plan
 SCHEMA = "htetran-opt/plan/1"
 
 
-def plan_to_dict(plan: Plan) -> dict:
+def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = None,
+                 export_rate_hz: float | None = None) -> dict:
+    """The plan document; with ``motion`` (:class:`htetran_opt.motion.Motion`) it carries the
+    ``trajectory`` section (report, segment records, the free-space mask for re-export)."""
     ws, tiles, tiling = plan.workspace, plan.tiles, plan.tiling
     cx, cy, d = ws.wedge_of(tiling.uncovered)
     free_area = ws.free_area_m2()
     uncovered_area = len(tiling.uncovered) * ws.cell_size_m**2 / 4
-    return {
+    doc = {
         "schema": SCHEMA,
         "map": ws.name,
         "cell_size_m": ws.cell_size_m,
@@ -62,6 +65,12 @@ def plan_to_dict(plan: Plan) -> dict:
         "tiling": {"method": tiling.method, "stats": _jsonable(tiling.stats)},
         "timings_s": plan.timings_s,
     }
+    if motion is not None:
+        from .motion import trajectory_section
+
+        doc["trajectory"] = trajectory_section(motion, plan.cost, free=ws.free,
+                                               files=export_files, rate_hz=export_rate_hz)
+    return doc
 
 
 def _jsonable(value):

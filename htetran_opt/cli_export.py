@@ -1,0 +1,182 @@
+"""``htetran-opt export PLAN_JSON``: rebuild a plan's trajectories and write them for a controller.
+
+Also the trajectory options and writers that ``htetran-opt plan --export`` shares: formats
+``csv``, ``json`` and ``rosbag`` go to ``trajectory.csv``, ``trajectory.json`` and the ROS 2
+bag folder ``trajectory.bag`` (the first, largest region tour; further regions get
+``trajectory_region<R>.<ext>``), written into the output folder all at once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import sys
+from pathlib import Path
+
+from .errors import HtetranError
+
+FORMATS = ("csv", "json", "rosbag")
+
+
+def add_motion_options(p, *, export_flag: str | None = "--export") -> None:
+    """Trajectory options of ``plan`` (``export_flag`` ``--export``) and ``export``."""
+    if export_flag is not None:
+        p.add_argument(export_flag, default=None, metavar="FORMATS",
+                       help="write the trajectory too: comma-separated csv,json,rosbag")
+    p.add_argument("--rate", type=float, default=100.0,
+                   help="export sample rate [Hz] (default 100)")
+    p.add_argument("--mode", default="sequential", choices=("sequential", "blended"),
+                   help="sequential: shape change, turn, translation in turn (the paper); "
+                        "blended: all at once where the swept footprint stays free")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="speed in (0, 1]: 1 is time-optimal, less stretches every phase")
+
+
+def parse_formats(text: str | None, flag: str = "--export") -> list[str]:
+    """``"csv,json"`` -> ``["csv", "json"]``; empty or None -> ``[]``; unknown -> error."""
+    if text is None:
+        return []
+    out = []
+    for part in text.split(","):
+        fmt = part.strip().lower()
+        if not fmt:
+            continue
+        if fmt not in FORMATS:
+            raise HtetranError(f"{flag}: unknown format {part.strip()!r} "
+                               f"(expected a comma-separated list of {', '.join(FORMATS)})")
+        if fmt not in out:
+            out.append(fmt)
+    if not out:
+        raise HtetranError(f"{flag}: no format given (expected {', '.join(FORMATS)})")
+    return out
+
+
+def check_motion_args(args) -> None:
+    """Fail fast, before any long planning, on a bad rate or speed."""
+    rate, speed = args.rate, args.speed
+    if not (math.isfinite(rate) and rate > 0):
+        raise HtetranError(f"--rate must be a sample rate > 0 Hz, got {rate:g}")
+    if not (math.isfinite(speed) and 0 < speed <= 1):
+        raise HtetranError(f"--speed must be in (0, 1], got {speed:g}")
+
+
+def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
+    """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
+    import trajectories as tj
+
+    from .motion import export_names
+
+    cache: dict[int, object] = {}
+
+    def samples(i: int):
+        if i not in cache:
+            cache[i] = motion.tours[i].trajectory.sample(rate_hz)
+        return cache[i]
+
+    writers = {}
+    for fmt in formats:
+        for i, name in enumerate(export_names(motion, fmt)):
+            writers[name] = (lambda p, i=i, fmt=fmt:
+                             tj.export(samples(i), p, fmt, frame_id=frame_id))
+    return writers
+
+
+def write_outputs(out_dir, writers: dict) -> list[Path]:
+    """:func:`htetran_opt.outdir.write_all`, also when a bag folder of an earlier run is there:
+    existing folders (and old ``.bag`` entries) are moved aside first and put back if anything
+    fails, so the output folder is either fully updated or left as it was."""
+    from .outdir import write_all
+
+    out = Path(out_dir)
+    aside = []
+    try:
+        for name in writers:
+            target = out / name
+            if target.is_dir() or (name.endswith(".bag") and target.exists()):
+                keep = out / f".htetran-old-{os.getpid()}-{name}"
+                try:
+                    os.replace(target, keep)
+                except OSError as exc:
+                    raise HtetranError(f"{target}: cannot replace ({exc.strerror})") from None
+                aside.append((keep, target))
+        written = write_all(out, writers)
+    except BaseException:
+        for keep, target in aside:
+            if not target.exists():
+                os.replace(keep, target)
+        raise
+    for keep, _ in aside:
+        if keep.is_dir():
+            shutil.rmtree(keep, ignore_errors=True)
+        else:
+            keep.unlink(missing_ok=True)
+    return written
+
+
+def summary_lines(traj: dict) -> list[str]:
+    """Human-readable lines of a plan.json ``trajectory`` section."""
+    lines = [
+        f"trajectory ({traj['mode']}, speed {traj['speed']:g}): {traj['time_s']:.1f} s, "
+        f"{traj['energy_J']:.1f} J = translation {traj['translation_J']:.1f} + "
+        f"transformation {traj['transformation_J']:.1f} + orientation "
+        f"{traj['orientation_J']:.1f} J (idle {traj['idle_J']:.1f} J)"
+    ]
+    cw = traj.get("cost_weight")
+    if cw:
+        lines[0] += f"; paper cost weight {cw['total']:.3f} kg·m"
+    if traj["mode"] == "blended":
+        kinds: dict[str, int] = {}
+        for s in traj["segments"]:
+            if s["fallback_reason"]:
+                kind = s["fallback_reason"].split(":")[0]
+                kinds[kind] = kinds.get(kind, 0) + 1
+        why = "; ".join(f"{k}: {n}" for k, n in kinds.items())
+        lines.append(f"  blended {traj['segments_blended']}/{traj['segments_total']} segments, "
+                     f"{traj['segments_fallback']} fell back to sequential"
+                     + (f" ({why})" if why else ""))
+    return lines
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "export", help="rebuild the trajectory of a plan.json and export it",
+        description="Rebuild the time-optimal trajectories of a plan.json (one per region tour) "
+                    "and write them as CSV, JSON or a ROS 2 bag.")
+    p.add_argument("plan_json", help="plan.json written by 'htetran-opt plan'")
+    p.add_argument("--format", default="csv", metavar="FORMATS",
+                   help="comma-separated csv,json,rosbag (default csv)")
+    p.add_argument("--out", default=None, help="output folder (default: the plan's folder)")
+    p.add_argument("--robot", default=None,
+                   help="robot description TOML (limits, masses, power; default: built-in)")
+    add_motion_options(p, export_flag=None)
+    p.add_argument("--quiet", action="store_true")
+
+
+def run(args) -> int:
+    from .motion import motion_from_doc, trajectory_section
+    from .planfile import read_plan
+    from .robot import load_robot
+
+    progress = args.progress
+    formats = parse_formats(args.format, "--format")
+    check_motion_args(args)
+    robot = load_robot(args.robot)
+    progress("reading plan")
+    doc = read_plan(args.plan_json)
+    progress(f"trajectory ({args.mode})")
+    motion = motion_from_doc(doc, robot, mode=args.mode, speed=args.speed,
+                             where=str(args.plan_json))
+    out = Path(args.out) if args.out is not None else Path(args.plan_json).parent
+    progress("writing " + ", ".join(formats))
+    written = write_outputs(out, export_writers(motion, formats, args.rate))
+    progress.finish()
+    cost = doc.get("cost")
+    ok = isinstance(cost, dict) and all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in cost.values())
+    section = trajectory_section(motion, cost if ok and "total" in cost else None)
+    for line in summary_lines(section):
+        print(line)
+    print("wrote " + ", ".join(str(p) for p in written))
+    sys.stdout.flush()
+    return 0
