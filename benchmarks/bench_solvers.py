@@ -41,7 +41,7 @@ TSPLIB_RUNS = [
     ("lkh runs=10", "lkh", None, {"runs": 10}),
     ("ortools 1 s", "ortools", 1.0, {}),
     ("aco 1 s", "aco", 1.0, {"iterations": 10**9}),
-    ("aco+oropt 1 s", "aco+2opt+oropt", 1.0, {"iterations": 10**9}),
+    ("aco+2opt+oropt 1 s", "aco+2opt+oropt", 1.0, {"iterations": 10**9}),
 ]
 TEN_SECOND_RUNS = [
     ("ortools 10 s", "ortools", 10.0, {}),
