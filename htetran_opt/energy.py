@@ -38,11 +38,17 @@ class EnergyModel:
         return cls(np.asarray(robot.blocks_kg, dtype=float), transformation_table(robot, profile),
                    orientation_levers(robot, profile), profile)
 
-    def terms(self, tiles: Tiles, src, dst) -> np.ndarray:
-        """(3, m) translation, transformation and orientation energy of moves src[i] -> dst[i]."""
+    def terms(self, tiles: Tiles, src, dst, factor=None) -> np.ndarray:
+        """(3, m) translation, transformation and orientation energy of moves src[i] -> dst[i].
+
+        ``factor`` (m,) scales the translation of each move: travel length / straight length
+        for moves that detour around obstacles (see ``travel``).
+        """
         src, dst = np.asarray(src), np.asarray(dst)
         d = np.linalg.norm(tiles.centroids[dst] - tiles.centroids[src], axis=-1)  # (m, 4)
         tranl = d @ self.masses
+        if factor is not None:
+            tranl = tranl * np.asarray(factor)
         tranf = self.transformation[tiles.morph[src], tiles.morph[dst]]
         ori = self.orientation[tiles.morph[dst]] * np.abs(
             wrap_angle(tiles.heading[dst] - tiles.heading[src]))
@@ -50,8 +56,11 @@ class EnergyModel:
         out[:, src == dst] = 0.0
         return out
 
-    def matrix(self, tiles: Tiles, *, chunk: int = 512) -> np.ndarray:
-        """Dense (n, n) cost matrix, row = source, column = destination; zero diagonal."""
+    def matrix(self, tiles: Tiles, *, factor: np.ndarray | None = None,
+               chunk: int = 512) -> np.ndarray:
+        """Dense (n, n) cost matrix, row = source, column = destination; zero diagonal.
+
+        ``factor`` (n, n) scales the translation term (obstacle-aware travel lengths)."""
         n = len(tiles)
         out = np.empty((n, n))
         c = tiles.centroids
@@ -61,6 +70,8 @@ class EnergyModel:
             for b in range(4):
                 diff = c[None, :, b, :] - c[lo:hi, None, b, :]
                 acc += self.masses[b] * np.sqrt(np.einsum("ijk,ijk->ij", diff, diff))
+            if factor is not None:
+                acc *= factor[lo:hi]
             acc += self.transformation[tiles.morph[lo:hi, None], tiles.morph[None, :]]
             dphi = np.abs(wrap_angle(tiles.heading[None, :] - tiles.heading[lo:hi, None]))
             acc += self.orientation[tiles.morph][None, :] * dphi
@@ -68,8 +79,11 @@ class EnergyModel:
         np.fill_diagonal(out, 0.0)
         return out
 
-    def breakdown(self, tiles: Tiles, order, closed: bool = True) -> dict[str, float]:
-        """Per-term totals of a tour (closed) or path (open) through ``order``."""
+    def breakdown(self, tiles: Tiles, order, closed: bool = True,
+                  factor=None) -> dict[str, float]:
+        """Per-term totals of a tour (closed) or path (open) through ``order``.
+
+        ``factor`` gives the translation scale of each move of the tour, in tour order."""
         order = np.asarray(order, dtype=np.int64)
         if len(order) == 0:
             return {t: 0.0 for t in TERMS} | {"total": 0.0}
@@ -78,7 +92,7 @@ class EnergyModel:
         src, dst = order[:-1], order[1:]
         if closed and len(order) > 1:
             src, dst = np.append(src, order[-1]), np.append(dst, order[0])
-        sums = self.terms(tiles, src, dst).sum(axis=1)
+        sums = self.terms(tiles, src, dst, factor).sum(axis=1)
         out = {t: float(v) for t, v in zip(TERMS, sums, strict=True)}
         out["total"] = float(sums.sum())
         return out

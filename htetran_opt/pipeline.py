@@ -16,8 +16,10 @@ import numpy as np
 import solvers
 
 from .energy import EnergyModel
+from .errors import HtetranError
 from .robot import Robot
 from .tiling import Tiling, tile
+from .travel import polyline_length, route_moves, travel_lengths
 from .waypoints import Tiles, tiles_from_tiling
 from .workspace import Workspace
 
@@ -26,11 +28,27 @@ log = logging.getLogger(__name__)
 DEFAULT_SOLVER = "nearest+oropt"
 
 
+TRAVEL_MODES = ("geodesic", "straight")
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move of a tour between global tile indices; ``path`` is None when straight,
+    else the clear polyline [m] from the source waypoint to the destination waypoint."""
+
+    src: int
+    dst: int
+    straight_m: float
+    length_m: float
+    path: np.ndarray | None = None
+
+
 @dataclass(frozen=True)
 class RegionTour:
     region: int
     order: tuple[int, ...]  # global tile indices
     result: solvers.Result | None  # None for a single-tile region
+    moves: tuple[Move, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -46,22 +64,60 @@ class Plan:
     tours: tuple[RegionTour, ...]
     cost: dict
     timings_s: dict = field(default_factory=dict)
+    travel: str = "geodesic"
 
     @property
     def order(self) -> tuple[int, ...]:
         return tuple(i for t in self.tours for i in t.order)
 
+    @property
+    def moves(self) -> tuple[Move, ...]:
+        return tuple(m for t in self.tours for m in t.moves)
 
-def region_problem(tiles: Tiles, index: np.ndarray, model: EnergyModel, closed: bool,
-                   name: str) -> solvers.Problem:
+
+def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: EnergyModel,
+                   closed: bool, name: str, travel: str = "geodesic"):
+    """The region's solver problem and its travel lengths (None for straight travel)."""
     sub = tiles.take(index)
-    return solvers.Problem(model.matrix(sub), closed=closed, features=sub.features(), name=name)
+    lengths = travel_lengths(ws, sub.xy, sub.blocks) if travel == "geodesic" else None
+    cost = model.matrix(sub, factor=None if lengths is None else lengths.factor)
+    return solvers.Problem(cost, closed=closed, features=sub.features(), name=name), lengths
+
+
+def _tour_moves(order, closed):
+    order = list(order)
+    pairs = list(zip(order[:-1], order[1:], strict=True))
+    if closed and len(order) > 2:
+        pairs.append((order[-1], order[0]))
+    return pairs
+
+
+def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, ...]:
+    pairs = np.array(_tour_moves(local_order, closed), dtype=np.int64).reshape(-1, 2)
+    straight = np.linalg.norm(sub.xy[pairs[:, 1]] - sub.xy[pairs[:, 0]], axis=1)
+    paths = (route_moves(ws, sub.xy, lengths, pairs) if lengths is not None
+             else [None] * len(pairs))
+    moves = []
+    for (i, j), s, path in zip(pairs.tolist(), straight, paths, strict=True):
+        if path is not None and len(path) == 0:
+            raise HtetranError(f"tiles {index[i]} and {index[j]} of one region are not "
+                               "connected through free space")
+        length = float(s) if path is None else polyline_length(path)
+        moves.append(Move(int(index[i]), int(index[j]), float(s), length, path))
+    return tuple(moves)
 
 
 def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: str = "paper",
          tiling_method: str = "auto", seed: int = 0, time_limit: float | None = None,
-         tiling_time_limit: float = 5.0, closed: bool = True, progress=None) -> Plan:
-    """Plan complete coverage of ``ws``. ``progress(step: str)`` is called before each stage."""
+         tiling_time_limit: float = 5.0, closed: bool = True, travel: str = "geodesic",
+         progress=None) -> Plan:
+    """Plan complete coverage of ``ws``. ``progress(step: str)`` is called before each stage.
+
+    ``travel``: ``geodesic`` prices and routes moves around obstacles (``travel`` module);
+    ``straight`` uses straight-line moves as the paper does (moves may cross obstacles).
+    """
+    if travel not in TRAVEL_MODES:
+        raise HtetranError(f"unknown travel mode {travel!r} (expected one of {TRAVEL_MODES})")
     step = progress or (lambda s: None)
     timings = {}
     t0 = time.perf_counter()
@@ -82,18 +138,24 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
             continue
         step(f"costs region {r} ({len(index)} tiles)")
         t1 = time.perf_counter()
-        problem = region_problem(tiles, index, model, closed, f"{ws.name}/region{r}")
+        problem, lengths = region_problem(ws, tiles, index, model, closed,
+                                          f"{ws.name}/region{r}", travel)
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
         step(f"tour region {r} with {solver}")
         t1 = time.perf_counter()
         result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit)
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
-        tours.append(RegionTour(r, tuple(int(index[i]) for i in result.order), result))
+        t1 = time.perf_counter()
+        moves = _route(ws, tiles.take(index), index, result.order, lengths, closed)
+        timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
+        tours.append(RegionTour(r, tuple(int(index[i]) for i in result.order), result, moves))
     cost = {t: 0.0 for t in ("translation", "transformation", "orientation", "total")}
     for tour in tours:
-        for key, value in model.breakdown(tiles.take(list(tour.order)),
-                                          np.arange(len(tour.order)), closed).items():
+        # priced with the lengths actually driven, which can differ from the solver's matrix
+        factor = [m.length_m / m.straight_m if m.straight_m > 0 else 1.0 for m in tour.moves]
+        for key, value in model.breakdown(tiles, list(tour.order), closed,
+                                          factor or None).items():
             cost[key] += value
     timings["total"] = time.perf_counter() - t0
     return Plan(ws, robot, tiling, tiles, profile, solver, closed, seed, tuple(tours), cost,
-                timings)
+                timings, travel)
