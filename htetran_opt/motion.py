@@ -383,6 +383,7 @@ class Motion:
     tours: tuple[TourMotion, ...]
     footprint: Footprint | None = field(default=None, repr=False)
     timings_s: dict = field(default_factory=dict)
+    vias: dict = field(default_factory=dict, repr=False)  # (from, to) -> (k, 2) points [m]
 
     def totals(self) -> dict[str, float]:
         keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
@@ -410,10 +411,13 @@ def _check_mode(mode: str) -> str:
 def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, closed: bool = True,
                  mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
                  footprint: Footprint | None = None, no_footprint_reason: str | None = None,
-                 energy_rate_hz: float = ENERGY_RATE_HZ) -> Motion:
+                 vias: dict | None = None, energy_rate_hz: float = ENERGY_RATE_HZ) -> Motion:
     """Trajectories through the poses ``q`` (n, 6) of tiles with morphology indices ``morph``,
     one per tour in ``tours`` (pairs (region, tile indices in order)).
 
+    ``vias`` maps a move ``(from tile, to tile)`` to the (k, 2) intermediate points [m] its
+    anchor passes (a route around obstacles): the move becomes k + 1 segments, the first
+    changing shape and heading, every via pose in the destination shape and heading.
     In blended mode without a ``footprint`` every segment falls back to sequential with
     ``no_footprint_reason``.
     """
@@ -426,9 +430,19 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
     for region, order in tours:
         order = [int(i) for i in order]
         stops = order + ([order[0]] if closed and len(order) > 1 else [])
-        wp = q[stops]
-        loads = tuple(table[morph[a]][morph[b]] for a, b in zip(stops[:-1], stops[1:],
-                                                                strict=True))
+        rows, seg_loads, parts = [q[stops[0]]], [], []
+        for a, b in zip(stops[:-1], stops[1:], strict=True):
+            pts = np.asarray((vias or {}).get((a, b), np.zeros((0, 2))), dtype=float)
+            for p in pts.reshape(-1, 2):
+                via = q[b].copy()
+                via[:2] = p
+                rows.append(via)
+            rows.append(q[b])
+            n = len(pts.reshape(-1, 2)) + 1
+            seg_loads += [table[morph[a]][morph[b]]] * n
+            parts += [(a, b, j, n) for j in range(n)]
+        wp = np.array(rows)
+        loads = tuple(seg_loads)
         n_seg = len(loads)
         reasons: dict[int, str] = {}
         allowed = [True] * n_seg
@@ -460,8 +474,10 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
         records = tuple(
             {
                 "index": seg.index,
-                "from": stops[seg.index],
-                "to": stops[seg.index + 1],
+                "from": parts[seg.index][0],
+                "to": parts[seg.index][1],
+                "part": parts[seg.index][2],
+                "parts": parts[seg.index][3],
                 "mode": seg.mode,
                 "fallback_reason": reasons.get(seg.index) if seg.mode != mode else None,
                 "t_start_s": seg.t_start,
@@ -473,7 +489,8 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
         )
         out.append(TourMotion(int(region), tuple(order), closed and len(order) > 1, traj, loads,
                               report, records))
-    return Motion(mode, float(speed), method, limits, power, tuple(out), footprint, timings)
+    return Motion(mode, float(speed), method, limits, power, tuple(out), footprint, timings,
+                  dict(vias or {}))
 
 
 def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
@@ -482,7 +499,28 @@ def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: s
     fp = Footprint.from_workspace(plan.workspace, tol_m) if mode == "blended" else None
     return build_motion(tile_poses(plan.tiles, plan.robot), plan.tiles.morph,
                         [(t.region, t.order) for t in plan.tours], plan.robot, closed=plan.closed,
-                        mode=mode, speed=speed, method=method, footprint=fp)
+                        mode=mode, speed=speed, method=method, footprint=fp,
+                        vias=plan_vias(plan))
+
+
+def plan_vias(plan) -> dict:
+    """Intermediate anchor points of the plan's routed moves (tours' ``moves`` with a
+    ``path`` polyline from the source to the destination waypoint), if the plan has any."""
+    out = {}
+    xy = plan.tiles.xy
+    for tour in plan.tours:
+        for move in getattr(tour, "moves", ()) or ():
+            path = getattr(move, "path", None)
+            if path is None:
+                continue
+            pts = np.asarray(path, dtype=float).reshape(-1, 2)
+            if len(pts) and np.allclose(pts[0], xy[move.src], atol=1e-9):
+                pts = pts[1:]
+            if len(pts) and np.allclose(pts[-1], xy[move.dst], atol=1e-9):
+                pts = pts[:-1]
+            if len(pts):
+                out[(int(move.src), int(move.dst))] = pts
+    return out
 
 
 # --------------------------------------------------------------------------- plan.json
@@ -512,8 +550,8 @@ def _free_mask_from_hex(rows, nx: int, ny: int, where: str) -> np.ndarray:
 
 
 def motion_inputs_from_doc(doc: dict, robot: Robot, where: str = "plan.json"):
-    """Poses, morphology indices, tours, closed flag and footprint (or None) of a plan document
-    that :func:`htetran_opt.planfile.read_plan` accepted. Errors name the field."""
+    """Poses, morphology indices, tours, closed flag, footprint (or None) and vias of a plan
+    document that :func:`htetran_opt.planfile.read_plan` accepted. Errors name the field."""
     cell = float(doc["cell_size_m"])
     if not math.isclose(cell, robot.cell_size_m, rel_tol=1e-9):
         raise PlanFileError(
@@ -559,7 +597,18 @@ def motion_inputs_from_doc(doc: dict, robot: Robot, where: str = "plan.json"):
             raise PlanFileError(f"{where}: grid_cells must be [nx, ny]")
         free = _free_mask_from_hex(traj["free_mask_hex"], grid[0], grid[1], where)
         footprint = Footprint(free, cell, (float(origin[0]), float(origin[1])))
-    return q, morph, tours, closed, footprint
+    vias = {}
+    for i, v in enumerate(traj.get("vias", []) if isinstance(traj, dict) else []):
+        pts = v.get("points") if isinstance(v, dict) else None
+        ok = (isinstance(pts, list) and all(
+            isinstance(p, list) and len(p) == 2
+            and all(isinstance(c, int | float) and math.isfinite(c) for c in p) for p in pts)
+            and all(isinstance(v.get(k), int) and 0 <= v[k] < len(tiles) for k in ("from", "to")))
+        if not ok:
+            raise PlanFileError(f"{where}: trajectory.vias[{i}] must be "
+                                "{from: tile, to: tile, points: [[x, y], ...]}")
+        vias[(v["from"], v["to"])] = np.array(pts, dtype=float).reshape(-1, 2)
+    return q, morph, tours, closed, footprint, vias
 
 
 def _check_blocks(doc: dict, q: np.ndarray, cell: float, origin, where: str) -> None:
@@ -594,11 +643,12 @@ def motion_from_doc(doc: dict, robot: Robot, *, mode: str = "sequential", speed:
                     method: str = "ruckig", where: str = "plan.json") -> Motion:
     """Rebuild the trajectories of a plan document (see :func:`motion_inputs_from_doc`)."""
     _check_mode(mode)
-    q, morph, tours, closed, footprint = motion_inputs_from_doc(doc, robot, where)
+    q, morph, tours, closed, footprint, vias = motion_inputs_from_doc(doc, robot, where)
     reason = (f"{where} holds no free-space mask (trajectory.free_mask_hex): "
               "the swept footprint cannot be checked")
     return build_motion(q, morph, tours, robot, closed=closed, mode=mode, speed=speed,
-                        method=method, footprint=footprint, no_footprint_reason=reason)
+                        method=method, footprint=footprint, no_footprint_reason=reason,
+                        vias=vias)
 
 
 def trajectory_section(motion: Motion, cost: dict | None = None, *,
@@ -647,6 +697,8 @@ def trajectory_section(motion: Motion, cost: dict | None = None, *,
             for t in motion.tours
         ],
         "segments": segs,
+        "vias": [{"from": a, "to": b, "points": np.asarray(p).tolist()}
+                 for (a, b), p in motion.vias.items()],
     }
     if files is not None:
         out["export"] = {"rate_hz": rate_hz, "files": files}
