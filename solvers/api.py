@@ -54,6 +54,7 @@ def solve(
     *,
     time_limit: float | None = None,
     seed: int = 0,
+    init: Any = None,
     **options: Any,
 ) -> Result:
     """Solve ``problem`` with the solver or chain ``name`` and return a ``Result``.
@@ -66,6 +67,7 @@ def solve(
     seed: builds the one ``np.random.Generator`` every stage draws from; the same seed gives
         the same result (solvers stopped by a wall-clock limit excepted).
     options: passed to every stage that declares them; an option no stage declares is an error.
+    init: an order to start from (every node once); the first stage must then be an improver.
 
     The cost in the result is always recomputed from ``problem.cost``. Problems with n <= 3
     nodes have so few orders that they are solved by enumeration (status OPTIMAL, said in the
@@ -106,6 +108,10 @@ def solve(
 
     rng = np.random.default_rng(int(seed))
     order: tuple[int, ...] | None = None
+    if init is not None:
+        if not specs[0].can_improve:
+            raise SolverError(f"solver '{specs[0].name}' cannot start from a given order (init)")
+        order = problem.check_order(init)
     cost = math.inf
     lower: float | None = None
     proven_cost: float | None = None
