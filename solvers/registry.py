@@ -247,15 +247,15 @@ register(SolverSpec(
     entry_point="solvers.rl.infer:rl_ppo",
     description="the paper's RL-PPO pointer network (LSTM encoder/decoder, glimpse, pointer); "
                 "the message gives the policy's own cost, '+oropt' polishes it",
-    scaling="recurrent over the nodes, any n; n = 50: sample (64 x 4 turns) ~0.5 s; "
-            "n = 100: ~1 s on one thread",
+    scaling="recurrent over the nodes, any n; time ~ rollouts x n^2; default decode "
+            "(4 x 17 tours): see benchmarks/results/rl.md",
     needs_coords=True,
     requires="torch",
     extra="rl",
     options=(Option("decode", "sample", "'greedy' (one tour), 'sample' (greedy + `samples` "
                                         "sampled tours) or 'multistart' (greedy from every "
                                         "start tile when the start is free)"),
-             Option("samples", 64, "sampled tours per quarter turn with decode='sample'"),
+             Option("samples", 16, "sampled tours per quarter turn with decode='sample'"),
              Option("augment", True, "also decode the 3 other quarter turns of the tileset "
                                      "(positions and headings; never mirrored)"),
              Option("weights", None, "checkpoint file (None: the shipped "

@@ -93,3 +93,11 @@ def load_models(path: str | Path, *, critic: bool = False
         if "critic" in doc:
             _load_state(cri, doc["critic"], path, "critic")
     return cfg, pol, cri, doc
+
+
+def export(src: str | Path, dst: str | Path = DEFAULT_WEIGHTS) -> Path:
+    """Write the inference part of a checkpoint (config, policy, provenance) to ``dst``."""
+    cfg, policy, _, doc = load_models(src)
+    keep = {k: doc[k] for k in ("step", "steps", "curriculum", "wall_s", "best_gap", "history")
+            if k in doc}
+    return save(dst, config=cfg, policy=policy, extra=keep)

@@ -19,6 +19,8 @@ class PPOConfig:
       hidden: LSTM width of the encoders, the decoder and the attention.
       tanh_clip: C in ``C * tanh(u)`` on the pointer logits (Bello's exploration trick).
       glimpses: glimpse steps before the pointer (decoder) and process steps (critic).
+      cost_bias: subtract a learned multiple of the normalised arc cost from the current node
+        from the pointer logits (see ``policy``); False gives Bello's pure pointer network.
 
     Training (PPO, Schulman et al. 2017, as the paper's Eqs. 8 and 9):
       lr: Adam learning rate of actor and critic (the paper's 1e-3).
@@ -48,6 +50,7 @@ class PPOConfig:
     hidden: int = 128
     tanh_clip: float = 10.0
     glimpses: int = 1
+    cost_bias: bool = True
     lr: float = 1e-3
     minibatch: int = 256
     instances: int = 32

@@ -76,3 +76,16 @@ def encode(features: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
         out[:, 8] = np.cos(f[:, 3])
     out[:, 9] = 1.0 if closed else 0.0
     return out[order], order
+
+
+def normalise_cost(cost: np.ndarray) -> np.ndarray:
+    """float32 costs divided by the mean nearest-neighbour arc (the policy's cost input)."""
+    c = np.asarray(cost, dtype=float)
+    n = len(c)
+    if n < 2:
+        return c.astype(np.float32)
+    off = c + np.diag(np.full(n, np.inf))
+    scale = float(off.min(1).mean())
+    if not scale > 0:
+        scale = float(c.sum() / (n * (n - 1)))
+    return (c / (scale if scale > 0 else 1.0)).astype(np.float32)

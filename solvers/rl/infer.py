@@ -65,20 +65,22 @@ def _check(decode, samples, augment, threads) -> None:
 
 
 def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
-                 start: int | None, *, decode: str = "sample", samples: int = 64,
+                 start: int | None, *, decode: str = "sample", samples: int = 16,
                  augment: bool = True, rng: np.random.Generator,
                  deadline: float | None = None) -> tuple[np.ndarray, float, int, bool]:
     """Best tour found: (order in problem indices, its cost, rollouts run, stopped early)."""
     import torch
 
-    from .features import encode, rotate
+    from .features import encode, normalise_cost, rotate
 
     n = len(cost)
     cost = np.asarray(cost, dtype=float)
     gen = torch.Generator().manual_seed(int(rng.integers(2**62)))
-    jobs = []  # (x, order, starts, greedy); greedy jobs of every turn first
+    base = normalise_cost(cost)
+    jobs = []  # (x, canonical costs, order, starts, greedy); greedy jobs of every turn first
     for k in (range(4) if augment else range(1)):
         x, order = encode(rotate(features, k), closed)
+        cin = torch.from_numpy(np.ascontiguousarray(base[np.ix_(order, order)]))
         pos = np.empty(n, dtype=np.int64)
         pos[order] = np.arange(n)
         if start is not None:
@@ -87,18 +89,18 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
             firsts = np.arange(n)
         else:
             firsts = np.array([0])
-        jobs.append((x, order, firsts, True))
+        jobs.append((x, cin, order, firsts, True))
     if decode == "sample":
-        for x, order, _, _ in list(jobs):
+        for x, cin, order, _, _ in list(jobs):
             pos = np.empty(n, dtype=np.int64)
             pos[order] = np.arange(n)
             firsts = (np.full(samples, pos[start]) if start is not None
                       else rng.integers(n, size=samples))
-            jobs.append((x, order, firsts, False))
+            jobs.append((x, cin, order, firsts, False))
     best_order, best_cost, count, stopped = None, math.inf, 0, False
     chunk = max(1, _BATCH_ENTRIES // max(n, 1))
     with torch.no_grad():
-        for x, order, firsts, greedy in jobs:
+        for x, cin, order, firsts, greedy in jobs:
             for lo in range(0, len(firsts), chunk):
                 if deadline is not None and best_order is not None and \
                         time.perf_counter() > deadline:
@@ -106,7 +108,7 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
                     break
                 s = torch.from_numpy(np.ascontiguousarray(firsts[lo:lo + chunk]))
                 xb = torch.from_numpy(x).unsqueeze(0).expand(len(s), -1, -1)
-                tours, _, _ = policy(xb, s, greedy=greedy, generator=gen)
+                tours, _, _ = policy(xb, s, cost=cin, greedy=greedy, generator=gen)
                 t = order[tours.numpy()]
                 c = cost[t[:, :-1], t[:, 1:]].sum(1)
                 if closed:
@@ -120,7 +122,7 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
 
 
 def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
-           decode: str = "sample", samples: int = 64, augment: bool = True,
+           decode: str = "sample", samples: int = 16, augment: bool = True,
            weights: str | None = None, threads: int = 1) -> Outcome:
     """Registry entry point: decode the policy in ``weights`` (default: the shipped file)."""
     import torch

@@ -4,8 +4,12 @@ Actor: a linear embedding of each node's inputs, an LSTM encoder over the nodes 
 canonical order), and an LSTM decoder fed the embedding of the last chosen node. Each step
 the decoder state queries the encoder outputs with ``glimpses`` attention glimpses, then a
 pointer attention gives logits ``C * tanh(u)`` over the nodes; visited nodes are masked, so
-no node is ever chosen twice. The first node is always given (a fixed start, or a start tile
-chosen by the caller), so a tour of n nodes takes n - 1 decisions.
+no node is ever chosen twice. With ``cost_bias`` (the default; a deviation from Bello, who
+had only coordinates) a learned multiple of the arc cost from the current node, normalised by
+the instance's mean nearest-neighbour arc, is subtracted from the logits: a nearest-neighbour
+prior that the policy learns to weigh and to overrule, which is what makes the policy learn
+within the few thousand batches these CPUs allow. The first node is always given (a fixed
+start, or a start tile chosen by the caller), so a tour of n nodes takes n - 1 decisions.
 
 Critic: the same kind of encoder (its own weights), ``glimpses`` process steps of attention
 from the encoder's last state, and a two-layer head giving the baseline b(O).
@@ -75,13 +79,19 @@ class PointerPolicy(nn.Module):
         self.decoder = nn.LSTMCell(cfg.embed, cfg.hidden)
         self.glimpse = Attention(cfg.hidden)
         self.pointer = Attention(cfg.hidden)
+        if cfg.cost_bias:
+            self.cost_weight_log = nn.Parameter(torch.tensor(math.log(3.0)))
 
     def forward(self, x: torch.Tensor, start: torch.Tensor, *,
+                cost: torch.Tensor | None = None, inst: torch.Tensor | None = None,
                 actions: torch.Tensor | None = None, greedy: bool = False,
                 generator: torch.Generator | None = None):
         """Decode (or, given ``actions``, evaluate) tours.
 
         x: (B, n, IN_DIM) inputs; start: (B,) first node of each tour.
+        cost: normalised arc costs (``features.normalise_cost``), (n, n) shared by the batch
+            or (I, n, n) with ``inst`` (B,) naming each rollout's matrix (default: its row);
+            required when the config has ``cost_bias``.
         actions: (B, n) tours to evaluate (teacher forcing), first column == start.
         Returns tours (B, n), log-probabilities (B, n - 1) of the n - 1 decisions and their
         entropies (B, n - 1).
@@ -97,6 +107,14 @@ class PointerPolicy(nn.Module):
         tours = [cur]
         logps, ents = [], []
         clip = self.cfg.tanh_clip
+        bias = self.cfg.cost_bias
+        if bias:
+            if cost is None:
+                raise ValueError("this policy has cost_bias: pass the normalised cost matrix")
+            cost = cost.to(x.device)
+            if cost.dim() == 3 and inst is None:
+                inst = rows
+            weight = self.cost_weight_log.exp()
         for t in range(1, n):
             h, c = self.decoder(emb[rows, cur], (h, c))
             q = h
@@ -104,6 +122,9 @@ class PointerPolicy(nn.Module):
                 s = self.glimpse.scores(g_proj, q).masked_fill(visited, _MASKED)
                 q = torch.einsum("bn,bnh->bh", torch.softmax(s, dim=-1), g_proj)
             logits = clip * torch.tanh(self.pointer.scores(p_proj, q))
+            if bias:
+                arc = cost[cur] if cost.dim() == 2 else cost[inst, cur]
+                logits = logits - weight * arc
             logits = logits.masked_fill(visited, _MASKED)
             logp_all = torch.log_softmax(logits, dim=-1)
             if actions is not None:

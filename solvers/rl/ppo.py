@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 from .config import PPOConfig
-from .features import encode, rotate
+from .features import encode, normalise_cost, rotate
 from .policy import Critic, PointerPolicy
 
 
@@ -44,6 +44,7 @@ class Prepared:
 
     x: torch.Tensor  # (I, n, IN_DIM)
     cost: torch.Tensor  # (I, n, n), canonical indices
+    cost_in: torch.Tensor  # (I, n, n) the policy's normalised costs, canonical indices
     closed: torch.Tensor  # (I,) bool
     order: np.ndarray  # (I, n): canonical position -> problem node
 
@@ -59,6 +60,7 @@ def prepare(features: np.ndarray, costs: np.ndarray, closed: np.ndarray,
         orders.append(order)
     return Prepared(torch.from_numpy(np.stack(xs)).to(device),
                     torch.as_tensor(np.stack(cs), dtype=torch.float32, device=device),
+                    torch.from_numpy(np.stack([normalise_cost(c) for c in cs])).to(device),
                     torch.as_tensor(np.asarray(closed, dtype=bool), device=device),
                     np.stack(orders))
 
@@ -68,6 +70,8 @@ class Rollouts:
     """One batch of rollouts with what the update needs."""
 
     x: torch.Tensor  # (R, n, IN_DIM)
+    cost_in: torch.Tensor  # (I, n, n) normalised costs of the instances
+    inst: torch.Tensor  # (R,) each rollout's instance
     start: torch.Tensor  # (R,)
     tours: torch.Tensor  # (R, n)
     logp: torch.Tensor  # (R, n - 1) under the policy that drew them
@@ -98,7 +102,8 @@ def collect(policy: PointerPolicy, critic: Critic, cfg: PPOConfig, prep: Prepare
     dev = prep.x.device
     x = prep.x.repeat_interleave(g, dim=0)
     start = torch.from_numpy(starts).to(dev)
-    tours, logp, _ = policy(x, start, generator=gen)
+    inst = torch.arange(i_count, device=dev).repeat_interleave(g)
+    tours, logp, _ = policy(x, start, cost=prep.cost_in, inst=inst, generator=gen)
     cost = tour_costs(prep.cost.repeat_interleave(g, dim=0), tours,
                       prep.closed.repeat_interleave(g))
     value = critic(x)
@@ -110,13 +115,14 @@ def collect(policy: PointerPolicy, critic: Critic, cfg: PPOConfig, prep: Prepare
     else:
         adv = target - value
     adv = adv / (adv.std() + 1e-8) if adv.numel() > 1 else adv
-    return Rollouts(x, start, tours, logp, cost, adv, target, value)
+    return Rollouts(x, prep.cost_in, inst, start, tours, logp, cost, adv, target, value)
 
 
 def ppo_loss(policy: PointerPolicy, critic: Critic, ro: Rollouts, idx: torch.Tensor,
              cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, float]]:
     """Clipped surrogate (Eq. 8) + critic MSE (Eq. 9) - entropy bonus on rollouts ``idx``."""
-    _, logp, ent = policy(ro.x[idx], ro.start[idx], actions=ro.tours[idx])
+    _, logp, ent = policy(ro.x[idx], ro.start[idx], cost=ro.cost_in, inst=ro.inst[idx],
+                          actions=ro.tours[idx])
     ratio = torch.exp(logp - ro.logp[idx])
     a = ro.adv[idx].unsqueeze(1)
     surr = torch.minimum(ratio * a, torch.clamp(ratio, 1 - cfg.clip, 1 + cfg.clip) * a)

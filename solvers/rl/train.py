@@ -85,7 +85,7 @@ def greedy_costs(policy: PointerPolicy, features: np.ndarray, costs: np.ndarray,
     v = len(features)
     prep = prepare(features, costs, np.full(v, closed), np.zeros(v, dtype=int), device)
     start = torch.zeros(v, dtype=torch.long, device=prep.x.device)
-    tours, _, _ = policy(prep.x, start, greedy=True)
+    tours, _, _ = policy(prep.x, start, cost=prep.cost_in, greedy=True)
     return tour_costs(prep.cost, tours, prep.closed).double().cpu().numpy()
 
 
