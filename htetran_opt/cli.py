@@ -139,7 +139,7 @@ def _run_solvers(args) -> int:
 
 #: Subcommands that live in their own modules: each has add_parser(sub) and run(args).
 COMMAND_MODULES: dict[str, str] = {"tsp": "cli_tsp", "train": "cli_train",
-                                   "export": "cli_export"}
+                                   "export": "cli_export", "bench": "cli_bench"}
 
 
 def _command_module(command: str):

@@ -1,0 +1,246 @@
+"""The benchmark's outputs: pareto.csv, pareto.md (the paper's Tables 3 and 4 layout),
+pareto.png (energy against time per map, Pareto front drawn) and the plan pngs."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+from .pareto import _num, aggregate, pareto_mask
+from .runner import COLUMNS, safe_name
+
+MAP_KEYS = ("path_length_m", "cost", "cost_translation", "cost_transformation",
+            "cost_orientation", "compute_time_s", "gap", "energy_J", "energy_translation_J",
+            "energy_transformation_J", "energy_orientation_J", "time_s", "uncovered_share")
+TSP_KEYS = ("cost", "compute_time_s", "gap")
+
+
+# --------------------------------------------------------------------------- CSV
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ""
+    return str(value)
+
+
+def csv_text(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS)
+    for row in rows:
+        w.writerow([_cell(row.get(k)) for k in COLUMNS])
+    return buf.getvalue()
+
+
+def read_csv(path: str | Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# --------------------------------------------------------------------------- Markdown
+
+
+def _fmt(ms, digits: int = 2, scale: float = 1.0, spread: bool = True) -> str:
+    if ms is None:
+        return "–"
+    mean, sd = ms
+    text = f"{mean * scale:.{digits}f}"
+    if spread and sd * scale >= 0.5 * 10 ** (-digits):
+        text += f" ± {sd * scale:.{digits}f}"
+    return text
+
+
+def _fmt_time(ms) -> str:
+    if ms is None:
+        return "–"
+    mean, sd = ms
+    digits = 3 if mean < 0.1 else (2 if mean < 10 else 1)
+    text = f"{mean:.{digits}f}"
+    if sd >= 0.5 * 10 ** (-digits):
+        text += f" ± {sd:.{digits}f}"
+    return text
+
+
+def _pareto_cell(rec, key="pareto") -> str:
+    if not rec["ok"]:
+        return "failed"
+    return f"{rec[key]}/{rec['ok']}"
+
+
+def _status(rec) -> str:
+    return "" if rec["ok"] == rec["runs"] else f" ({rec['runs'] - rec['ok']} failed)"
+
+
+def markdown(rows: list[dict], *, title: str, header: Sequence[str] = ()) -> str:
+    """pareto.md: per map, a Table 3-like and a Table 4-like table, then failed runs."""
+    lines = [f"# {title}", ""]
+    lines += list(header)
+    seeds = sorted({int(r["seed"]) for r in rows})
+    lines += [f"Values are mean ± sample standard deviation over {len(seeds)} seed(s) "
+              f"({', '.join(map(str, seeds))}) of the successful runs (no ± when the spread "
+              "rounds to zero). \"Pareto k/m\": the run was Pareto-optimal on its map and seed "
+              "in k of its m successful seeds.", ""]
+    maps = list(dict.fromkeys(r["map"] for r in rows))
+    is_tsp = {r["map"]: r.get("tiling") in (None, "") for r in rows}
+    tsp_maps = [m for m in maps if is_tsp[m]]
+    map_maps = [m for m in maps if not is_tsp[m]]
+    if map_maps:
+        recs = aggregate([r for r in rows if r["map"] in map_maps], MAP_KEYS)
+        has_energy = any(_num(r.get("energy_J")) is not None for r in rows
+                         if r["map"] in map_maps)
+        lines += _map_notes(rows, map_maps, has_energy)
+        for m in map_maps:
+            lines += _map_tables(m, [r for r in recs if r["map"] == m], has_energy)
+    if tsp_maps:
+        recs = aggregate([r for r in rows if r["map"] in tsp_maps], TSP_KEYS)
+        lines += _tsp_table(tsp_maps, recs)
+    failed = [r for r in rows if r.get("status") != "ok"]
+    if failed:
+        lines += ["## Failed runs", "", "| map | solver | seed | error |", "|---|---|---|---|"]
+        for r in failed:
+            err = str(r.get("error") or "").replace("|", "\\|")
+            lines.append(f"| {r['map']} | {r['solver']} | {r['seed']} | {err} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _map_notes(rows, maps, has_energy) -> list[str]:
+    objs = sorted({r.get("pareto_objectives") for r in rows
+                   if r["map"] in maps and r.get("pareto_objectives")})
+    out = ["Columns: *2-D distance* — the waypoint path driven (routed moves, closed tour); "
+           "*cost weight* — the paper's Σ m·d + T + K·|Δφ| of the tour in kg·m (the paper "
+           "prints Nm) with its translation / transformation / orientation terms; *running "
+           "time* — the solver's wall time for the tour (tiling excluded, shared by all "
+           "solvers of a seed); *gap* — tour cost above the best lower bound (*bound*: "
+           "`solver` = the solver's own proven bound, `lp`/`1tree`/`assignment` = "
+           "`solvers.bounds.lower_bound` on the same region problems, computed once per "
+           "instance); *energy*, *travel time* — the trajectory report of "
+           "`htetran_opt.motion` (sequential phases, power model of `robot.toml`).", ""]
+    if not has_energy:
+        out += ["**Trajectory energy and time are missing**: `htetran_opt.motion` was not "
+                "available when this ran; they are left empty, not estimated.", ""]
+    if objs:
+        out += [f"Pareto objectives: {'; '.join(o.replace(',', ', ') for o in objs)} "
+                "(all minimised).", ""]
+    return out
+
+
+def _map_tables(m, recs, has_energy) -> list[str]:
+    n = next((r["n"] for r in recs if r["n"] is not None), None)
+    unc = next((r["uncovered_share"] for r in recs if r["uncovered_share"] is not None), None)
+    head = f"## {m}" + (f" ({n} tiles" if n is not None else "")
+    if unc is not None and unc[0] > 0:
+        head += f", {100 * unc[0]:.1f} % of the free area uncovered"
+    head += ")" if n is not None else ""
+    out = [head, "", "Table 3 layout — cost weight and running time", "",
+           "| approach | 2-D distance (m) | total cost weight (kg·m) | translation / "
+           "transformation / orientation (kg·m) | running time (s) | gap (%) | bound |",
+           "|---|---|---|---|---|---|---|"]
+    for r in recs:
+        terms = " / ".join(_fmt(r[k], 2, spread=False) for k in
+                           ("cost_translation", "cost_transformation", "cost_orientation"))
+        out.append(f"| {r['solver']}{_status(r)} | {_fmt(r['path_length_m'])} | "
+                   f"{_fmt(r['cost'])} | {terms} | {_fmt_time(r['compute_time_s'])} | "
+                   f"{_fmt(r['gap'], 2, 100.0)} | {r['bound_source'] or '–'} |")
+    out += ["", "Table 4 layout — trajectory energy and travel time", "",
+            "| method | cost weight (kg·m) | energy (J) | translation (J) | transformation (J) "
+            "| orientation (J) | travel time (s) | Pareto |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in recs:
+        out.append(f"| {r['solver']}{_status(r)} | {_fmt(r['cost'])} | {_fmt(r['energy_J'])} | "
+                   f"{_fmt(r['energy_translation_J'])} | {_fmt(r['energy_transformation_J'])} | "
+                   f"{_fmt(r['energy_orientation_J'])} | {_fmt(r['time_s'], 1)} | "
+                   f"{_pareto_cell(r)} |")
+    out.append("")
+    return out
+
+
+def _tsp_table(maps, recs) -> list[str]:
+    out = ["## TSPLIB", "", "Tour length in TSPLIB units; gap to the proven optimum where "
+           "known (`optimum (...)` says from where), else to the best lower bound.", "",
+           "| instance | n | solver | cost | gap (%) | bound | running time (s) | Pareto |",
+           "|---|---|---|---|---|---|---|---|"]
+    for m in maps:
+        for r in (x for x in recs if x["map"] == m):
+            out.append(f"| {m} | {r['n'] if r['n'] is not None else '–'} | "
+                       f"{r['solver']}{_status(r)} | {_fmt(r['cost'], 1)} | "
+                       f"{_fmt(r['gap'], 2, 100.0)} | {r['bound_source'] or '–'} | "
+                       f"{_fmt_time(r['compute_time_s'])} | {_pareto_cell(r)} |")
+    out.append("")
+    return out
+
+
+# --------------------------------------------------------------------------- plot
+
+
+def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
+    """Energy against time per map (cost against compute time where those are missing):
+    every run a small point, each solver's mean a labelled marker, the (x, y) Pareto front
+    of the solver means drawn as a step line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in rows if r.get("status") == "ok"]
+    maps = list(dict.fromkeys(r["map"] for r in rows))
+    cols = min(3, max(1, len(maps)))
+    nrows = math.ceil(len(maps) / cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.8 * nrows), squeeze=False)
+    solver_names = list(dict.fromkeys(r["solver"] for r in rows))
+    cmap = plt.get_cmap("tab10" if len(solver_names) <= 10 else "tab20")
+    colour = {s: cmap(i % cmap.N) for i, s in enumerate(solver_names)}
+    for ax, m in zip(axes.flat, maps, strict=False):
+        mine = [r for r in ok if r["map"] == m]
+        energy = mine and all(_num(r.get("energy_J")) is not None for r in mine)
+        xk, yk = ("time_s", "energy_J") if energy else ("compute_time_s", "cost")
+        xl, yl = (("trajectory time [s]", "trajectory energy [J]") if energy else
+                  ("compute time [s]", "cost" if mine and mine[0].get("tiling") in (None, "")
+                   else "cost weight [kg·m]"))
+        means = []
+        for s in solver_names:
+            pts = [(_num(r[xk]), _num(r[yk])) for r in mine if r["solver"] == s]
+            pts = [p for p in pts if None not in p]
+            if not pts:
+                continue
+            xs, ys = zip(*pts, strict=True)
+            ax.scatter(xs, ys, s=12, color=colour[s], alpha=0.35, lw=0)
+            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+            means.append((mx, my, s))
+            ax.scatter([mx], [my], s=44, color=colour[s], edgecolors="black", lw=0.6,
+                       label=s, zorder=3)
+            ax.annotate(s, (mx, my), textcoords="offset points", xytext=(4, 3), fontsize=7)
+        if means:
+            mask = pareto_mask([(x, y) for x, y, _ in means])
+            front = sorted((x, y) for (x, y, _), k in zip(means, mask, strict=True) if k)
+            fx, fy = zip(*front, strict=True)
+            ax.step(fx, fy, where="post", color="black", lw=1.0, ls="--", zorder=2,
+                    label="Pareto front (means)")
+        if not energy and xk == "compute_time_s" and means and min(x for x, _, _ in means) > 0:
+            ax.set_xscale("log")
+        ax.set_title(m, fontsize=9)
+        ax.set_xlabel(xl, fontsize=8)
+        ax.set_ylabel(yl, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(maps):]:
+        ax.axis("off")
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=min(5, len(labels)), fontsize=7,
+                   frameon=False)
+    fig.tight_layout(rect=(0, 0.08 if nrows == 1 else 0.05, 1, 1))
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
+def plan_png_name(row: dict) -> str:
+    return f"plans/{safe_name(row['map'])}__{safe_name(row['solver'])}.png"

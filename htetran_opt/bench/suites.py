@@ -1,0 +1,448 @@
+"""Benchmark suites: what to run (maps or TSPLIB files × solvers × seeds, and the limits).
+
+A suite expands into :class:`RunSpec` items, one per map × solver × seed, each carrying its
+fully resolved configuration, so that a run can be repeated from its CSV row alone.
+
+Built-in suites: ``paper`` (the scenario1, scenario2 and testbed maps), ``generated`` (random
+rooms and office floors of given tile counts; the run seed picks the workspace), ``tsplib``
+(the ``.tsp``/``.atsp`` files of a folder, pure tour quality). Any other name is read as a suite
+TOML file (format in the README, "Benchmarks"; an example is ``benchmarks/suites/tiny.toml``).
+
+Map sources: a built-in map name, a map file (``.txt``, ``.yaml``, ``.npy``; relative paths in a
+suite file are relative to that file), or a generator ``random_room:N`` / ``office_floor:N``
+(about N tiles; the workspace is drawn from the run's seed) or ``random_room:N:K`` (from seed K,
+the same workspace for every run seed).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import solvers
+
+from ..errors import HtetranError
+from ..maps import DEFAULT_MAPS
+
+PAPER_MAPS = ("scenario1", "scenario2", "testbed")
+#: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
+PAPER_SOLVERS = ("zigzag", "spiral", "nearest+oropt", "aco", "ortools", "lkh", "exact")
+DEFAULT_SEEDS = 3
+DEFAULT_TIME_LIMIT = 10.0
+GENERATED_SIZES = (20, 50, 100)
+GENERATORS = ("random_room", "office_floor")
+DEFAULT_MAX_N = 200
+PROFILES = ("paper", "kinematic")
+TILINGS = ("auto", "backtrack", "cpsat", "coverage")
+MOTION_MODES = ("sequential", "blended")
+
+
+class SuiteError(HtetranError):
+    """A suite that cannot be read or does not make sense (exit code 2 at the command line)."""
+
+
+@dataclass(frozen=True)
+class Config:
+    """Everything a run needs besides its map and seed (the resolved configuration)."""
+
+    solver: str
+    options: tuple[tuple[str, Any], ...] = ()  # solver options, sorted by name
+    time_limit: float | None = DEFAULT_TIME_LIMIT  # per solver stage [s]
+    profile: str = "paper"
+    tiling: str = "auto"
+    tiling_time_limit: float = 5.0
+    travel: str = "geodesic"
+    closed: bool = True
+    robot: str | None = None  # robot TOML path, None = built-in
+    motion: str = "sequential"  # trajectory mode for energy and time
+    bound_time_limit: float = 60.0  # for the lower bound from solvers.bounds
+
+    @property
+    def options_dict(self) -> dict[str, Any]:
+        return dict(self.options)
+
+    def options_json(self) -> str:
+        return json.dumps(self.options_dict, sort_keys=True)
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """A map (or TSPLIB file) of a suite: ``label`` names it in the tables, ``source`` says
+    where it comes from (see the module docstring)."""
+
+    label: str
+    source: str
+    kind: str = "map"  # "map" or "tsplib"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    index: int
+    map: MapSpec
+    seed: int
+    config: Config
+
+    @property
+    def instance_key(self) -> tuple:
+        """Runs with the same key share one instance (tiling or TSPLIB problem)."""
+        c = self.config
+        if self.map.kind == "tsplib":
+            return ("tsplib", self.map.source)
+        fixed_seed = _generator_fixed_seed(self.map.source)
+        return ("map", self.map.source, self.seed if fixed_seed is None else fixed_seed,
+                c.robot, c.tiling, c.tiling_time_limit)
+
+
+@dataclass(frozen=True)
+class Suite:
+    name: str
+    kind: str  # "maps" or "tsplib"
+    runs: tuple[RunSpec, ...]
+    source: str = ""  # the file or the built-in's description
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def maps(self) -> list[MapSpec]:
+        seen: dict[str, MapSpec] = {}
+        for r in self.runs:
+            seen.setdefault(r.map.label, r.map)
+        return list(seen.values())
+
+    @property
+    def solvers(self) -> list[str]:
+        return list(dict.fromkeys(r.config.solver for r in self.runs))
+
+    @property
+    def seeds(self) -> list[int]:
+        return sorted({r.seed for r in self.runs})
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _generator_fixed_seed(source: str) -> int | None:
+    parts = source.split(":")
+    if parts[0] in GENERATORS and len(parts) == 3:
+        return int(parts[2])
+    return None
+
+
+def check_generator(source: str, where: str) -> None:
+    parts = source.split(":")
+    if parts[0] not in GENERATORS:
+        return
+    ok = len(parts) in (2, 3) and all(p.isdigit() for p in parts[1:]) and int(parts[1]) >= 2
+    if not ok:
+        raise SuiteError(f"{where}: map '{source}': expected {parts[0]}:N or {parts[0]}:N:SEED "
+                         "with N >= 2 tiles")
+
+
+def check_solver(name: str, where: str) -> None:
+    try:
+        solvers.api.parse_chain(name)
+    except solvers.SolverError as exc:
+        raise SuiteError(f"{where}: {exc}") from None
+
+
+def parse_solvers(text: str, where: str = "--solvers") -> list[str]:
+    names = [s.strip() for s in text.split(",")]
+    if not text.strip() or any(not s for s in names):
+        raise SuiteError(f"{where}: expected a comma-separated list of solvers, got {text!r}")
+    for s in names:
+        check_solver(s, where)
+    return names
+
+
+def seed_list(value, where: str) -> list[int]:
+    """``N`` means seeds 0..N-1; a list is taken as given."""
+    if isinstance(value, bool):
+        raise SuiteError(f"{where}: expected a count or a list of seeds, got {value!r}")
+    if isinstance(value, int):
+        if value < 1:
+            raise SuiteError(f"{where}: expected at least 1 seed, got {value}")
+        return list(range(value))
+    if isinstance(value, list) and value and all(
+            isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value):
+        if len(set(value)) != len(value):
+            raise SuiteError(f"{where}: repeated seeds in {value}")
+        return list(value)
+    raise SuiteError(f"{where}: expected a count or a list of non-negative seeds, got {value!r}")
+
+
+def _time_limit(value, where: str) -> float | None:
+    if value is None or value == "none":
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            value > 0 and math.isfinite(value)):
+        raise SuiteError(f"{where}: expected a positive number of seconds, got {value!r}")
+    return float(value)
+
+
+def _map_label(source: str) -> str:
+    if source in DEFAULT_MAPS or source.split(":")[0] in GENERATORS:
+        return source.replace(":", "-")
+    return Path(source).stem
+
+
+def expand(name: str, kind: str, maps: list[MapSpec], solver_names: list[str],
+           seeds: list[int], base: Config, options: dict[str, dict] | None = None,
+           source: str = "", start: int = 0) -> list[RunSpec]:
+    """Map × solver × seed runs (in that nesting order)."""
+    options = options or {}
+    runs = []
+    for m in maps:
+        for s in solver_names:
+            opts = {}
+            for stage in s.split("+"):  # per-solver options apply to every chain containing it
+                opts.update(options.get(stage.strip(), {}))
+            opts.update(options.get(s, {}))
+            cfg = replace(base, solver=s, options=tuple(sorted(opts.items())))
+            for seed in seeds:
+                runs.append(RunSpec(start + len(runs), m, int(seed), cfg))
+    return runs
+
+
+# --------------------------------------------------------------------------- built-in suites
+
+
+def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: int | None = None,
+                  time_limit: float | None | str = "default", sizes: list[int] | None = None,
+                  tsplib_dir: str | None = None, max_n: int = DEFAULT_MAX_N,
+                  profile: str = "paper") -> Suite:
+    """``paper``, ``generated`` or ``tsplib`` (``tsplib:DIR`` is ``tsplib`` with ``tsplib_dir``)."""
+    if name.startswith("tsplib:"):
+        name, tsplib_dir = "tsplib", name.split(":", 1)[1]
+    seeds_l = seed_list(DEFAULT_SEEDS if seeds is None else seeds, "--seeds")
+    tl = DEFAULT_TIME_LIMIT if time_limit == "default" else _time_limit(time_limit,
+                                                                          "--time-limit")
+    base = Config(solver="", time_limit=tl, profile=profile)
+    if name == "paper":
+        names = solver_names or default_paper_solvers()
+        maps = [MapSpec(m, m) for m in PAPER_MAPS]
+        return Suite("paper", "maps", tuple(expand("paper", "maps", maps, names, seeds_l, base)),
+                     "built-in: the paper's scenario1, scenario2 and testbed maps")
+    if name == "generated":
+        names = solver_names or ["zigzag", "spiral", "nearest+oropt", "aco", "ortools"]
+        maps = [MapSpec(f"{g}-{n}", f"{g}:{n}") for n in (sizes or GENERATED_SIZES)
+                for g in GENERATORS]
+        return Suite("generated", "maps",
+                     tuple(expand("generated", "maps", maps, names, seeds_l, base)),
+                     "built-in: random rooms and office floors (workspace drawn from the seed)")
+    if name == "tsplib":
+        if not tsplib_dir:
+            raise SuiteError("suite tsplib: give the folder as --suite tsplib:DIR or "
+                             "--tsplib-dir DIR")
+        names = solver_names or ["nearest+2opt+oropt", "aco", "ortools", "lkh"]
+        maps = tsplib_maps(tsplib_dir, max_n, "suite tsplib")
+        return Suite("tsplib", "tsplib",
+                     tuple(expand("tsplib", "tsplib", maps, names, seeds_l, base)),
+                     f"built-in: TSPLIB files in {tsplib_dir} with n <= {max_n}")
+    raise SuiteError(f"unknown suite '{name}' (built-in suites: paper, generated, tsplib:DIR; "
+                     "or a suite .toml file)")
+
+
+def default_paper_solvers() -> list[str]:
+    names = list(PAPER_SOLVERS)
+    spec = solvers.SPECS.get("rl-ppo")
+    if spec is not None and spec.installed:
+        names.append("rl-ppo")
+    return names
+
+
+def tsplib_maps(folder: str | Path, max_n: int, where: str) -> list[MapSpec]:
+    from solvers.tsplib import read_tsplib
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise SuiteError(f"{where}: {folder}: no such folder")
+    files = sorted(p for p in folder.iterdir() if p.suffix.lower() in (".tsp", ".atsp"))
+    out = []
+    for p in files:
+        n = _tsplib_dimension(p)
+        if n is None:
+            try:
+                n = read_tsplib(p).dimension
+            except solvers.SolverError:
+                n = 0  # unreadable: keep it, the run records the error
+        if n <= max_n:
+            out.append(MapSpec(p.stem, str(p.resolve()), "tsplib"))
+    if not out:
+        raise SuiteError(f"{where}: {folder}: no .tsp/.atsp files with n <= {max_n}")
+    return out
+
+
+def _tsplib_dimension(path: Path) -> int | None:
+    try:
+        with path.open() as fh:
+            for _, line in zip(range(40), fh, strict=False):
+                key, sep, value = line.partition(":")
+                if sep and key.strip().upper() == "DIMENSION":
+                    return int(value.strip())
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+    return None
+
+
+# --------------------------------------------------------------------------- suite files
+
+_TOP_KEYS = {"name", "kind", "maps", "tsplib_dir", "max_n", "solvers", "seeds", "time_limit",
+             "profile", "tiling", "tiling_time_limit", "travel", "closed", "robot", "motion",
+             "bound_time_limit", "options", "group"}
+_GROUP_KEYS = _TOP_KEYS - {"name", "kind", "group", "tsplib_dir", "max_n"}
+
+
+def load_suite_file(path: str | Path, *, solver_names: list[str] | None = None,
+                    seeds: int | None = None, time_limit: float | None | str = "default"
+                    ) -> Suite:
+    """Read a suite TOML file; command-line ``solver_names``/``seeds``/``time_limit`` override
+    the file's top-level values (and every group's)."""
+    path = Path(path)
+    where = str(path)
+    try:
+        doc = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SuiteError(f"unknown suite '{path}' (built-in suites: paper, generated, "
+                         "tsplib:DIR; or a suite .toml file)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SuiteError(f"{where}: cannot read ({exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SuiteError(f"{where}: not valid TOML ({exc})") from None
+    unknown = sorted(set(doc) - _TOP_KEYS)
+    if unknown:
+        raise SuiteError(f"{where}: unknown key(s) {', '.join(unknown)}; expected "
+                         f"{', '.join(sorted(_TOP_KEYS))}")
+    kind = doc.get("kind", "maps")
+    if kind not in ("maps", "tsplib"):
+        raise SuiteError(f"{where}: kind: expected 'maps' or 'tsplib', got {kind!r}")
+    name = doc.get("name", path.stem)
+    if not isinstance(name, str) or not name:
+        raise SuiteError(f"{where}: name: expected a non-empty string")
+    overrides = {}
+    if solver_names:
+        overrides["solvers"] = solver_names
+    if seeds is not None:
+        overrides["seeds"] = seeds
+    if time_limit != "default":
+        overrides["time_limit"] = time_limit
+    top = {k: v for k, v in doc.items() if k not in ("group", "name", "kind")}
+    groups = doc.get("group", [])
+    if not isinstance(groups, list) or not all(isinstance(g, dict) for g in groups):
+        raise SuiteError(f"{where}: group: expected [[group]] tables")
+    if kind == "tsplib":
+        folder = doc.get("tsplib_dir")
+        if not isinstance(folder, str):
+            raise SuiteError(f"{where}: tsplib_dir: a suite of kind 'tsplib' needs the folder")
+        folder_path = (path.parent / folder) if not Path(folder).is_absolute() else Path(folder)
+        max_n = doc.get("max_n", DEFAULT_MAX_N)
+        if isinstance(max_n, bool) or not isinstance(max_n, int) or max_n < 2:
+            raise SuiteError(f"{where}: max_n: expected an integer >= 2, got {max_n!r}")
+        top["maps"] = tsplib_maps(folder_path, max_n, where)
+    specs: list[tuple[dict, int | None]] = [] if groups else [(top, None)]
+    for k, g in enumerate(groups):
+        bad = sorted(set(g) - _GROUP_KEYS)
+        if bad:
+            raise SuiteError(f"{where}: group {k + 1}: unknown key(s) {', '.join(bad)}; "
+                             f"expected {', '.join(sorted(_GROUP_KEYS))}")
+        merged = dict(top)
+        merged.update(g)
+        if "options" in g:  # per-solver option tables merge with the top-level ones
+            merged["options"] = {**top.get("options", {}), **g["options"]}
+        specs.append((merged, k + 1))
+    runs: list[RunSpec] = []
+    for spec, gi in specs:
+        spec = {**spec, **overrides}
+        at = where if gi is None else f"{where}: group {gi}"
+        runs += _expand_spec(spec, at, path.parent, kind, start=len(runs))
+    if not runs:
+        raise SuiteError(f"{where}: the suite has no runs")
+    return Suite(name, kind, tuple(runs), where)
+
+
+def _expand_spec(spec: dict, where: str, base_dir: Path, kind: str, start: int) -> list[RunSpec]:
+    def get(key, types, default):
+        value = spec.get(key, default)
+        if value is not default and not isinstance(value, types):
+            raise SuiteError(f"{where}: {key}: expected {_typename(types)}, got {value!r}")
+        return value
+
+    if kind == "tsplib":
+        maps = spec["maps"]
+    else:
+        raw = spec.get("maps")
+        if not isinstance(raw, list) or not raw or not all(isinstance(m, str) and m
+                                                           for m in raw):
+            raise SuiteError(f"{where}: maps: expected a non-empty list of map names or paths")
+        maps = []
+        for m in raw:
+            check_generator(m, where)
+            source = m
+            if m not in DEFAULT_MAPS and m.split(":")[0] not in GENERATORS:
+                p = Path(m)
+                source = str(p if p.is_absolute() else (base_dir / p))
+            maps.append(MapSpec(_map_label(m), source))
+        labels = [m.label for m in maps]
+        if len(set(labels)) != len(labels):
+            raise SuiteError(f"{where}: maps: two maps share the label (file stem) "
+                             f"{next(x for x in labels if labels.count(x) > 1)!r}")
+    names = spec.get("solvers")
+    if isinstance(names, str):
+        names = [names]
+    if not isinstance(names, list) or not names or not all(isinstance(s, str) for s in names):
+        raise SuiteError(f"{where}: solvers: expected a non-empty list of solver names")
+    for s in names:
+        check_solver(s, where)
+    seeds = seed_list(spec.get("seeds", DEFAULT_SEEDS), f"{where}: seeds")
+    tl = _time_limit(spec.get("time_limit", DEFAULT_TIME_LIMIT), f"{where}: time_limit")
+    profile = get("profile", str, "paper")
+    if profile not in PROFILES:
+        raise SuiteError(f"{where}: profile: expected one of {', '.join(PROFILES)}, "
+                         f"got {profile!r}")
+    tiling = get("tiling", str, "auto")
+    if tiling not in TILINGS:
+        raise SuiteError(f"{where}: tiling: expected one of {', '.join(TILINGS)}, "
+                         f"got {tiling!r}")
+    travel = get("travel", str, "geodesic")
+    if travel not in ("geodesic", "straight"):
+        raise SuiteError(f"{where}: travel: expected 'geodesic' or 'straight', got {travel!r}")
+    motion = get("motion", str, "sequential")
+    if motion not in MOTION_MODES:
+        raise SuiteError(f"{where}: motion: expected one of {', '.join(MOTION_MODES)}, "
+                         f"got {motion!r}")
+    ttl = _time_limit(spec.get("tiling_time_limit", 5.0), f"{where}: tiling_time_limit")
+    btl = _time_limit(spec.get("bound_time_limit", 60.0), f"{where}: bound_time_limit")
+    closed = get("closed", bool, True)
+    robot = get("robot", str, None)
+    if robot is not None and not Path(robot).is_absolute():
+        robot = str(base_dir / robot)
+    options = get("options", dict, {})
+    for k, v in options.items():
+        if not isinstance(v, dict):
+            raise SuiteError(f"{where}: options.{k}: expected a table of solver options")
+    base = Config(solver="", time_limit=tl, profile=profile, tiling=tiling,
+                  tiling_time_limit=ttl or 5.0, travel=travel, closed=closed, robot=robot,
+                  motion=motion, bound_time_limit=btl or 60.0)
+    return expand("", kind, maps, names, seeds, base, options, start=start)
+
+
+def _typename(types) -> str:
+    if isinstance(types, tuple):
+        return " or ".join(t.__name__ for t in types)
+    return {"str": "a string", "bool": "true or false", "dict": "a table"}.get(
+        types.__name__, types.__name__)
+
+
+def resolve_suite(name: str, **kw) -> Suite:
+    """A built-in suite by name, else a suite file (``.toml``); unknown names raise
+    :class:`SuiteError`."""
+    base = name.split(":", 1)[0]
+    if base in ("paper", "generated", "tsplib"):
+        return builtin_suite(name, **kw)
+    if name.endswith(".toml") or Path(name).is_file():
+        file_kw = {k: kw[k] for k in ("solver_names", "seeds", "time_limit") if k in kw}
+        return load_suite_file(name, **file_kw)
+    raise SuiteError(f"unknown suite '{name}' (built-in suites: paper, generated, tsplib:DIR; "
+                     "or a suite .toml file)")
