@@ -256,6 +256,7 @@ register(SolverSpec(
                                         "sampled tours) or 'multistart' (greedy from every "
                                         "start tile when the start is free)"),
              Option("samples", 16, "sampled tours per quarter turn with decode='sample'"),
+             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))"),
              Option("augment", True, "also decode the 3 other quarter turns of the tileset "
                                      "(positions and headings; never mirrored)"),
              Option("weights", None, "checkpoint file (None: the shipped "

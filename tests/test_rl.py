@@ -279,7 +279,8 @@ def test_corrupt_truncated_and_mismatched_checkpoints_name_the_file(tmp_path):
 def test_registered_with_its_options():
     spec = SPECS["rl-ppo"]
     assert spec.needs_coords and spec.requires == "torch" and not spec.can_improve
-    assert set(spec.defaults) == {"decode", "samples", "augment", "weights", "threads"}
+    assert set(spec.defaults) == {"decode", "samples", "temperature", "augment", "weights",
+                                 "threads"}
     assert checkpoint.DEFAULT_WEIGHTS.is_file()
     assert checkpoint.DEFAULT_WEIGHTS.stat().st_size < 5_000_000
 
@@ -333,6 +334,7 @@ def test_same_seed_same_tour_and_time_limit():
 @pytest.mark.parametrize("opts,match", [({"decode": "beam"}, "decode"),
                                         ({"samples": 0}, "samples"),
                                         ({"augment": "yes"}, "augment"),
+                                        ({"temperature": 0}, "temperature"),
                                         ({"threads": 0}, "threads")])
 def test_bad_options(opts, match):
     f, d = instance(8)

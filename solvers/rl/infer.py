@@ -8,7 +8,8 @@ decode:
 * ``"greedy"``: one greedy tour from the fixed start, or, with no fixed start, from the first
   tile in canonical order (the bottom-left corner row).
 * ``"sample"``: that greedy tour plus ``samples`` sampled tours (from the fixed start, else
-  from start tiles drawn at random), the cheapest kept.
+  from start tiles drawn at random; drawn from softmax(logits / ``temperature``)), the
+  cheapest kept.
 * ``"multistart"``: one greedy tour from every tile when the start is free (only the fixed
   start otherwise), the cheapest kept.
 
@@ -53,20 +54,23 @@ def load_policy(path: str | Path):
     return cfg, policy
 
 
-def _check(decode, samples, augment, threads) -> None:
+def _check(decode, samples, augment, threads, temperature) -> None:
     if decode not in DECODES:
         raise OptionError(f"decode: expected one of {', '.join(DECODES)}, got {decode!r}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
         raise OptionError(f"samples: expected a positive integer, got {samples!r}")
     if not isinstance(augment, (bool, np.bool_)):
         raise OptionError(f"augment: expected True or False, got {augment!r}")
+    if isinstance(temperature, bool) or not isinstance(temperature, (int, float)) or not (
+            0 < temperature < math.inf):
+        raise OptionError(f"temperature: expected a positive number, got {temperature!r}")
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise OptionError(f"threads: expected a positive integer, got {threads!r}")
 
 
 def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
                  start: int | None, *, decode: str = "sample", samples: int = 16,
-                 augment: bool = True, rng: np.random.Generator,
+                 augment: bool = True, temperature: float = 1.0, rng: np.random.Generator,
                  deadline: float | None = None) -> tuple[np.ndarray, float, int, bool]:
     """Best tour found: (order in problem indices, its cost, rollouts run, stopped early)."""
     import torch
@@ -108,7 +112,8 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
                     break
                 s = torch.from_numpy(np.ascontiguousarray(firsts[lo:lo + chunk]))
                 xb = torch.from_numpy(x).unsqueeze(0).expand(len(s), -1, -1)
-                tours, _, _ = policy(xb, s, cost=cin, greedy=greedy, generator=gen)
+                tours, _, _ = policy(xb, s, cost=cin, greedy=greedy, generator=gen,
+                                     temperature=temperature)
                 t = order[tours.numpy()]
                 c = cost[t[:, :-1], t[:, 1:]].sum(1)
                 if closed:
@@ -123,13 +128,14 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
 
 def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
            decode: str = "sample", samples: int = 16, augment: bool = True,
-           weights: str | None = None, threads: int = 1) -> Outcome:
+           temperature: float = 1.0, weights: str | None = None,
+           threads: int = 1) -> Outcome:
     """Registry entry point: decode the policy in ``weights`` (default: the shipped file)."""
     import torch
 
     from .checkpoint import DEFAULT_WEIGHTS
 
-    _check(decode, samples, augment, threads)
+    _check(decode, samples, augment, threads, temperature)
     path = Path(weights) if weights is not None else DEFAULT_WEIGHTS
     t0 = time.perf_counter()
     _, policy = load_policy(path)
@@ -139,8 +145,8 @@ def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gener
     try:
         order, cost, count, stopped = decode_tours(
             policy, np.asarray(problem.features), problem.cost, problem.closed, problem.start,
-            decode=decode, samples=int(samples), augment=bool(augment), rng=rng,
-            deadline=deadline)
+            decode=decode, samples=int(samples), augment=bool(augment),
+            temperature=float(temperature), rng=rng, deadline=deadline)
     finally:
         torch.set_num_threads(old)
     turns = "4 quarter turns" if augment else "no augmentation"

@@ -85,7 +85,7 @@ class PointerPolicy(nn.Module):
     def forward(self, x: torch.Tensor, start: torch.Tensor, *,
                 cost: torch.Tensor | None = None, inst: torch.Tensor | None = None,
                 actions: torch.Tensor | None = None, greedy: bool = False,
-                generator: torch.Generator | None = None):
+                generator: torch.Generator | None = None, temperature: float = 1.0):
         """Decode (or, given ``actions``, evaluate) tours.
 
         x: (B, n, IN_DIM) inputs; start: (B,) first node of each tour.
@@ -93,6 +93,8 @@ class PointerPolicy(nn.Module):
             or (I, n, n) with ``inst`` (B,) naming each rollout's matrix (default: its row);
             required when the config has ``cost_bias``.
         actions: (B, n) tours to evaluate (teacher forcing), first column == start.
+        temperature: sampling draws from softmax(logits / temperature) (the returned
+            log-probabilities are those of the policy itself, temperature 1).
         Returns tours (B, n), log-probabilities (B, n - 1) of the n - 1 decisions and their
         entropies (B, n - 1).
         """
@@ -132,7 +134,9 @@ class PointerPolicy(nn.Module):
             elif greedy:
                 nxt = logp_all.argmax(dim=-1)
             else:
-                nxt = torch.multinomial(logp_all.exp(), 1, generator=generator).squeeze(1)
+                probs = logp_all.exp() if temperature == 1.0 else torch.softmax(
+                    logits / temperature, dim=-1)
+                nxt = torch.multinomial(probs, 1, generator=generator).squeeze(1)
             logps.append(logp_all[rows, nxt])
             ents.append(-(logp_all.exp() * logp_all).sum(-1))
             visited = visited.clone()
