@@ -81,14 +81,14 @@ class EnergyModel:
 
     def breakdown(self, tiles: Tiles, order, closed: bool = True,
                   factor=None) -> dict[str, float]:
-        """Per-term totals of a tour (closed) or path (open) through ``order``.
+        """Per-term totals of a tour (closed) or path (open) through the tiles in ``order``.
 
         ``factor`` gives the translation scale of each move of the tour, in tour order."""
         order = np.asarray(order, dtype=np.int64)
         if len(order) == 0:
             return {t: 0.0 for t in TERMS} | {"total": 0.0}
-        if sorted(order.tolist()) != list(range(len(tiles))):
-            raise HtetranError("order must visit every tile exactly once")
+        if len(np.unique(order)) != len(order) or order.min() < 0 or order.max() >= len(tiles):
+            raise HtetranError("order must list distinct tile indices")
         src, dst = order[:-1], order[1:]
         if closed and len(order) > 1:
             src, dst = np.append(src, order[-1]), np.append(dst, order[0])

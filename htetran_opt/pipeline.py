@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -19,7 +19,8 @@ from .energy import EnergyModel
 from .errors import HtetranError
 from .robot import Robot
 from .tiling import Tiling, tile
-from .travel import polyline_length, route_moves, travel_lengths
+from .poses import alternatives, best_configs
+from .travel import polyline_length, route_moves, travel_lengths, waypoint_nodes
 from .waypoints import Tiles, tiles_from_tiling
 from .workspace import Workspace
 
@@ -84,6 +85,48 @@ def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: Energy
     return solvers.Problem(cost, closed=closed, features=sub.features(), name=name), lengths
 
 
+def _region_tour(ws, model, tiles, index, region, result, lengths, closed):
+    """The region's tour with its routed moves, priced with the lengths actually driven."""
+    moves = _route(ws, tiles.take(index), index, result.order, lengths, closed)
+    order = [int(index[i]) for i in result.order]
+    factor = [m.length_m / m.straight_m if m.straight_m > 0 else 1.0 for m in moves]
+    cost = model.breakdown(tiles, order, closed, factor or None)
+    return RegionTour(region, tuple(order), result, moves), cost
+
+
+def _choose_poses(model, alt, options, choice, index, result, lengths, closed, improver, seed,
+                  time_limit):
+    """Alternate optimal configurations for the order and re-improving the order (see poses).
+
+    ``choice`` (global tile -> index into ``alt``) is updated in place for this region."""
+    factor_matrix = None if lengths is None else lengths.factor
+    current = result
+    for _ in range(5):
+        order = list(current.order)
+        pairs = _tour_moves(order, closed)
+        factor = None if factor_matrix is None else [factor_matrix[i, j] for i, j in pairs]
+        chosen, total = best_configs(model, alt, [options[t] for t in index], order, closed,
+                                     factor)
+        if total >= current.cost * (1 - 1e-12):
+            break
+        choice[index[np.array(order)]] = chosen
+        sub = alt.take(choice[index])
+        problem = solvers.Problem(model.matrix(sub, factor=factor_matrix), closed=closed,
+                                  features=sub.features(), name=result.solver)
+        better = solvers.solve(problem, improver, seed=seed, time_limit=time_limit, init=order)
+        current = better
+    return current, alt.take(choice[index])
+
+
+def _replace_tiles(tiles: Tiles, index, sub: Tiles) -> Tiles:
+    fields = {}
+    for name in ("morph", "rot", "blocks", "centroids", "xy", "heading"):
+        arr = getattr(tiles, name).copy()
+        arr[index] = getattr(sub, name)
+        fields[name] = arr
+    return Tiles(**fields)
+
+
 def _tour_moves(order, closed):
     order = list(order)
     pairs = list(zip(order[:-1], order[1:], strict=True))
@@ -110,11 +153,12 @@ def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, .
 def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: str = "paper",
          tiling_method: str = "auto", seed: int = 0, time_limit: float | None = None,
          tiling_time_limit: float = 5.0, closed: bool = True, travel: str = "geodesic",
-         progress=None) -> Plan:
+         pose_choice: bool = False, progress=None) -> Plan:
     """Plan complete coverage of ``ws``. ``progress(step: str)`` is called before each stage.
 
     ``travel``: ``geodesic`` prices and routes moves around obstacles (``travel`` module);
     ``straight`` uses straight-line moves as the paper does (moves may cross obstacles).
+    ``pose_choice``: choose each tile's configuration together with the order (``poses``).
     """
     if travel not in TRAVEL_MODES:
         raise HtetranError(f"unknown travel mode {travel!r} (expected one of {TRAVEL_MODES})")
@@ -127,14 +171,19 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
     tiles = tiles_from_tiling(tiling)
     model = EnergyModel.build(robot, profile)
     # validate the solver name and options before any long work
-    solvers.api.parse_chain(solver)
-    tours = []
+    chain = solvers.api.parse_chain(solver)
+    if pose_choice:
+        improver = chain[-1].name if chain[-1].can_improve else "oropt"
+        alt, owner, choice = alternatives(tiling)
+        options = [np.flatnonzero(owner == t) for t in range(len(tiles))]
+    tours, region_costs = [], []
     regions = np.unique(tiling.region)
     sizes = {int(r): int((tiling.region == r).sum()) for r in regions}
     for r in sorted(sizes, key=lambda r: (-sizes[r], r)):
         index = np.flatnonzero(tiling.region == r)
         if len(index) == 1:
             tours.append(RegionTour(r, (int(index[0]),), None))
+            region_costs.append(model.breakdown(tiles, list(index), closed))
             continue
         step(f"costs region {r} ({len(index)} tiles)")
         t1 = time.perf_counter()
@@ -146,16 +195,26 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
         result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit)
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
         t1 = time.perf_counter()
-        moves = _route(ws, tiles.take(index), index, result.order, lengths, closed)
+        tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed)
         timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
-        tours.append(RegionTour(r, tuple(int(index[i]) for i in result.order), result, moves))
-    cost = {t: 0.0 for t in ("translation", "transformation", "orientation", "total")}
-    for tour in tours:
-        # priced with the lengths actually driven, which can differ from the solver's matrix
-        factor = [m.length_m / m.straight_m if m.straight_m > 0 else 1.0 for m in tour.moves]
-        for key, value in model.breakdown(tiles, list(tour.order), closed,
-                                          factor or None).items():
-            cost[key] += value
+        if pose_choice:
+            t1 = time.perf_counter()
+            posed, sub_tiles = _choose_poses(model, alt, options, choice, index, result, lengths,
+                                             closed, improver, seed, time_limit)
+            posed_tiles = _replace_tiles(tiles, index, sub_tiles)
+            posed_lengths = None if lengths is None else replace(
+                lengths, nodes=waypoint_nodes(ws, lengths.graph, sub_tiles.blocks))
+            alt_tour = _region_tour(ws, model, posed_tiles, index, r, posed, posed_lengths,
+                                    closed)
+            # the alternation prices detours from the original waypoints; keep whichever
+            # is cheaper as actually driven, so pose choice never costs more
+            if alt_tour[1]["total"] < tour[1]["total"]:
+                tour, tiles = alt_tour, posed_tiles
+            timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
+        tours.append(tour[0])
+        region_costs.append(tour[1])
+    cost = {t: sum(c[t] for c in region_costs)
+            for t in ("translation", "transformation", "orientation", "total")}
     timings["total"] = time.perf_counter() - t0
     return Plan(ws, robot, tiling, tiles, profile, solver, closed, seed, tuple(tours), cost,
                 timings, travel)

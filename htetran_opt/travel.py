@@ -195,7 +195,7 @@ class TravelLengths:
         return f
 
 
-def _waypoint_nodes(ws: Workspace, graph: WedgeGraph, blocks: np.ndarray) -> np.ndarray:
+def waypoint_nodes(ws: Workspace, graph: WedgeGraph, blocks: np.ndarray) -> np.ndarray:
     b2 = blocks[:, 1]
     return graph.node_of_wedge[ws.wedge_id(b2[:, 0], b2[:, 1], b2[:, 2])]
 
@@ -204,7 +204,7 @@ def travel_lengths(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int 
                    radius_m: float = 3.0, batch: int = 256) -> TravelLengths:
     n = len(xy)
     graph = WedgeGraph.build(ws)
-    nodes = _waypoint_nodes(ws, graph, blocks)
+    nodes = waypoint_nodes(ws, graph, blocks)
     straight = cdist(xy, xy)
     length = straight.copy()
     exact = np.zeros((n, n), dtype=bool)

@@ -84,3 +84,58 @@ def test_reported_cost_uses_driven_lengths():
     driven = model.breakdown(p.tiles, order, True, factors)["translation"]
     assert p.cost["translation"] == pytest.approx(driven)
     assert driven > straight
+
+
+def test_pose_choice_never_costs_more_and_keeps_footprints():
+    robot = load_robot()
+    for name in ("scenario2", "testbed"):
+        from htetran_opt import load_map
+
+        ws = load_map(name, robot.cell_size_m)
+        fixed = plan(ws, robot)
+        posed = plan(ws, robot, pose_choice=True)
+        assert posed.cost["total"] <= fixed.cost["total"] + 1e-9
+        # same footprints, possibly other configurations
+        assert sorted(map(tuple, np.sort(fixed.tiling.wedges, axis=1))) == sorted(
+            map(tuple, np.sort(posed.tiling.wedges, axis=1)))
+        fb = {tuple(sorted(map(tuple, b))) for b in fixed.tiles.blocks.tolist()}
+        pb = {tuple(sorted(map(tuple, b))) for b in posed.tiles.blocks.tolist()}
+        assert fb == pb
+
+
+def test_multi_region_plan(tmp_path):
+    robot = load_robot()
+    ws = from_text("..#..\n..#..\n", robot.cell_size_m)
+    p = plan(ws, robot)
+    assert len(p.tours) == 2 and sorted(p.order) == list(range(len(p.tiles)))
+    assert p.cost["total"] == pytest.approx(sum(
+        plan(from_text(t, robot.cell_size_m), robot).cost["total"] for t in ("..\n..\n",) * 2))
+
+
+def test_best_configs_matches_brute_force():
+    import itertools
+
+    from htetran_opt import load_map, tile
+    from htetran_opt.energy import EnergyModel
+    from htetran_opt.poses import alternatives, best_configs
+
+    robot = load_robot()
+    t = tile(load_map("scenario2", robot.cell_size_m))
+    alt, owner, base = alternatives(t)
+    model = EnergyModel.build(robot, "kinematic")
+    rng = np.random.default_rng(0)
+    # six tiles with several configurations each, in a random order
+    multi = [i for i in range(len(t)) if (owner == i).sum() > 1][:6]
+    options = {i: np.flatnonzero(owner == i) for i in multi}
+    order = list(rng.permutation(multi))
+    opts = [options[i] if i in options else None for i in range(len(t))]
+    for closed in (True, False):
+        chosen, total = best_configs(model, alt, opts, order, closed)
+        best = np.inf
+        for pick in itertools.product(*(options[i] for i in order)):
+            seq = list(pick)
+            best = min(best, model.breakdown(alt, seq, closed)["total"])
+        assert total == pytest.approx(best)
+        assert model.breakdown(alt, list(chosen), closed)["total"] == pytest.approx(best)
+        assert all(owner[c] == i for c, i in zip(chosen, order, strict=True))
+    assert all(owner[base[i]] == i for i in range(len(t)))
