@@ -17,9 +17,9 @@ import solvers
 
 from .energy import EnergyModel
 from .errors import HtetranError
+from .poses import alternatives, best_configs
 from .robot import Robot
 from .tiling import Tiling, tile
-from .poses import alternatives, best_configs
 from .travel import polyline_length, route_moves, travel_lengths, waypoint_nodes
 from .waypoints import Tiles, tiles_from_tiling
 from .workspace import Workspace
