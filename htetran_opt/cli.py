@@ -61,6 +61,11 @@ def _add_plan(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--time-limit", type=float, default=None, help="solver time limit [s]")
     p.add_argument("--open", action="store_true", help="open path instead of a closed tour")
+    p.add_argument("--travel", default="geodesic", choices=("geodesic", "straight"),
+                   help="geodesic: price and route moves around obstacles (default); straight: "
+                        "straight-line moves as in the paper")
+    p.add_argument("--poses", action="store_true",
+                   help="choose every tile's configuration together with the order")
     p.add_argument("--quiet", action="store_true")
     from .cli_export import add_motion_options
 
@@ -83,7 +88,7 @@ def _run_plan(args) -> int:
     ws = load_map(args.map, robot.cell_size_m)
     result = plan(ws, robot, solver=args.solver, profile=args.profile, tiling_method=args.tiling,
                   seed=args.seed, time_limit=args.time_limit, closed=not args.open,
-                  progress=progress)
+                  travel=args.travel, pose_choice=args.poses, progress=progress)
     progress(f"trajectory ({args.mode})")
     motion = plan_motion(result, mode=args.mode, speed=args.speed)
     progress("writing plan.json, plan.png" + "".join(f", {f}" for f in args.export_formats))
