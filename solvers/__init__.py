@@ -7,7 +7,27 @@
 4.0
 
 ``solve(problem, name, *, time_limit=None, seed=0, **options)`` runs a registered solver or a
-chain of them (``"aco+oropt"``); ``available()`` lists the registry. This package knows
+chain of them (``"aco+oropt"``); ``available()`` lists the registry.
+
+Large problems (thousands of nodes) are given sparse: k candidate successors per node and a
+vectorised function pricing any arc, O(n k) memory (``SparseProblem``; ``nearest``, ``2opt``,
+``oropt`` and ``ortools`` accept it, ``registry.sparse_names()``; the others raise):
+
+>>> from scipy.spatial import cKDTree
+>>> xy = np.random.default_rng(0).random((10_000, 2)) * 100.0      # node x, y in metres
+>>> def pair_cost(src, dst):                                        # any arcs, vectorised
+...     return np.hypot(*(xy[src] - xy[dst]).T)
+>>> k = 12
+>>> _, nb = cKDTree(xy).query(xy, k=k + 1)                          # column 0 is the node
+>>> nb = nb[:, 1:]
+>>> nc = pair_cost(np.repeat(np.arange(len(xy)), k), nb.ravel()).reshape(nb.shape)
+>>> sp = SparseProblem(nb, nc, pair_cost, closed=False, start=0, features=xy)
+>>> res = solve(sp, "nearest+2opt+oropt")                           # seconds at n = 10,000
+>>> res.cost == sp.cost_of(res.order)
+True
+
+The lists may hold -1 in empty slots; ``SparseProblem.to_dense()`` (small n) and
+``SparseProblem.from_dense(problem, k)`` convert. This package knows
 nothing of robots or tiles and never imports ``htetran_opt`` or ``trajectories``; heavy
 back-ends are imported only by the solver that uses them.
 """
@@ -24,6 +44,7 @@ from .errors import (
 from .problem import Problem, tour_cost
 from .registry import SPECS, Availability, Option, SolverSpec, available
 from .result import Result, Status
+from .sparse import SparseProblem
 
 __all__ = [
     "Availability",
@@ -36,6 +57,7 @@ __all__ = [
     "SPECS",
     "SolverError",
     "SolverSpec",
+    "SparseProblem",
     "Status",
     "TSPLIBError",
     "UnknownSolverError",

@@ -14,6 +14,7 @@ from .errors import OptionError, ProblemError, SolverError
 from .problem import Problem
 from .registry import SolverSpec, get_spec
 from .result import Outcome, Result, Status
+from .sparse import SparseProblem
 
 log = logging.getLogger(__name__)
 
@@ -49,7 +50,7 @@ def _improver_names() -> list[str]:
 
 
 def solve(
-    problem: Problem,
+    problem: Problem | SparseProblem,
     name: str,
     *,
     time_limit: float | None = None,
@@ -69,14 +70,30 @@ def solve(
     options: passed to every stage that declares them; an option no stage declares is an error.
     init: an order to start from (every node once); the first stage must then be an improver.
 
-    The cost in the result is always recomputed from ``problem.cost``. Problems with n <= 3
+    problem: a dense ``Problem``, or a ``SparseProblem`` (candidate lists + pair costs) for
+        the solvers whose spec ``accepts_sparse`` (``registry.sparse_names()``); a sparse
+        problem is never densified behind the caller's back (``SparseProblem.to_dense``).
+
+    The cost in the result is always recomputed from ``problem.cost`` (a sparse problem's
+    ``pair_cost``). Problems with n <= 3
     nodes have so few orders that they are solved by enumeration (status OPTIMAL, said in the
     message), whatever the solver.
     """
-    if not isinstance(problem, Problem):
-        raise ProblemError(f"problem: expected a solvers.Problem, got {type(problem).__name__}")
+    if not isinstance(problem, (Problem, SparseProblem)):
+        raise ProblemError(f"problem: expected a solvers.Problem or SparseProblem, got "
+                           f"{type(problem).__name__}")
+    sparse = isinstance(problem, SparseProblem)
     specs = parse_chain(name)
     _check_options(specs, options)
+    if sparse:
+        dense_only = [s.name for s in specs if not s.accepts_sparse]
+        if dense_only:
+            from .registry import sparse_names
+
+            raise SolverError(
+                f"solver(s) {', '.join(dense_only)} need a dense cost matrix and cannot take a "
+                f"SparseProblem; sparse-capable solvers: {', '.join(sparse_names())} (or "
+                f"SparseProblem.to_dense() for small n)")
     if time_limit is not None:
         if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not (
                 time_limit > 0 and math.isfinite(time_limit)):
@@ -91,7 +108,7 @@ def solve(
                 f"solver '{spec.name}' needs node coordinates: build the Problem with "
                 f"features (n x d, columns 0 and 1 = x, y in metres)"
             )
-    loaded = [(spec, spec.load()) for spec in specs]
+    loaded = [(spec, spec.load(sparse=sparse)) for spec in specs]
 
     effective: dict[str, Any] = {}
     for spec in specs:

@@ -18,6 +18,7 @@ from .errors import OptionError
 from .problem import Problem
 from .result import Outcome, Status
 from .scaling import scale_to_int
+from .sparse import SparseProblem, sparse_closed_form
 
 MAX_INT_COST = 1e7
 _GUIDED = ("GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING", "TABU_SEARCH", "GENERIC_TABU_SEARCH")
@@ -84,4 +85,129 @@ def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
     status = Status.TIME_LIMIT if limited else Status.FEASIBLE
     msg = (f"{first_solution} + {metaheuristic}; {sc.describe(m)}; rounding error of this "
            f"tour {scaled - true:+.3g} ({(scaled - true) / true if true else 0.0:+.2e} relative)")
+    return Outcome(cf.decode(tour), status, message=msg)
+
+
+def ortools_sparse(problem: SparseProblem, *, init=None, time_limit=None,
+                   rng: np.random.Generator, first_solution: str = "PATH_CHEAPEST_ARC",
+                   metaheuristic: str = "GUIDED_LOCAL_SEARCH",
+                   solution_limit: int | None = None) -> Outcome:
+    """OR-Tools routing on a ``SparseProblem``: the candidate lists become the successor domains.
+
+    Each node's ``NextVar`` may take only its candidates, its successor in the start order and
+    (open path, free start) the dummy node, so the model holds O(n k) arcs; the transit
+    callback reads their integer costs from a table built once (an arc outside the table is
+    priced with ``pair_cost`` and cached). The search starts from ``init`` or, when there is
+    none, from the sparse ``nearest`` order (``first_solution`` is then not used: a
+    first-solution strategy can dead-end in restricted domains). Costs are scaled to integers
+    as in the dense solver, against the largest arc cost in the table. A Python callback is far
+    slower than a transit matrix: at n = 10,000 expect a few hundred improving moves in a 60 s
+    limit (benchmarks/results/sparse.md); use it after ``nearest+oropt``, with a time limit.
+    """
+    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
+    fss = routing_enums_pb2.FirstSolutionStrategy.Value
+    lsm = routing_enums_pb2.LocalSearchMetaheuristic.Value
+    if first_solution not in fss.keys():
+        raise OptionError(f"first_solution: unknown strategy {first_solution!r}; known: "
+                          f"{', '.join(k for k in fss.keys() if k != 'UNSET')}")
+    if metaheuristic not in lsm.keys():
+        raise OptionError(f"metaheuristic: unknown {metaheuristic!r}; known: "
+                          f"{', '.join(k for k in lsm.keys() if k != 'UNSET')}")
+    if solution_limit is not None and (
+            isinstance(solution_limit, bool) or not isinstance(solution_limit, (int, np.integer))
+            or solution_limit < 1):
+        raise OptionError(f"solution_limit: expected a positive integer or None, "
+                          f"got {solution_limit!r}")
+    if time_limit is None and solution_limit is None and metaheuristic in _GUIDED:
+        raise OptionError("ortools: a metaheuristic needs a time_limit or solution_limit")
+
+    note = ""
+    if init is None:
+        from .sparse_construct import nearest
+
+        init = nearest(problem, rng=rng).order
+        note = "started from sparse 'nearest'; "
+    cf = sparse_closed_form(problem)
+    m = cf.m
+    t0 = cf.encode(init)
+    t0 = np.roll(t0, -int(np.flatnonzero(t0 == 0)[0]))
+    succ0 = np.empty(m, dtype=np.int64)
+    succ0[t0] = np.roll(t0, -1)
+
+    # the arc table: candidates (minus empty slots), the start order's arcs, the dummy's arcs
+    src = [np.repeat(np.arange(m), cf.nbr.shape[1]), np.arange(m)]
+    dst = [cf.nbr.ravel(), succ0]
+    if cf.dummy is not None:
+        src += [np.full(m - 1, cf.dummy), np.arange(m - 1)]
+        dst += [np.arange(m - 1), np.full(m - 1, cf.dummy)]
+    src, dst = np.concatenate(src), np.concatenate(dst)
+    keep = src != dst
+    key = np.unique(src[keep] * m + dst[keep])
+    src, dst = key // m, key % m
+    cost = cf.pair(src, dst)
+    sc = scale_to_int(cost, MAX_INT_COST)
+    ints = sc.ints.tolist()
+    table = dict(zip(key.tolist(), ints, strict=True))
+    scale = sc.scale
+
+    def arc(i: int, j: int) -> int:
+        kk = i * m + j
+        v = table.get(kk)
+        if v is None:
+            c = float(cf.pair(np.array([i]), np.array([j]))[0])
+            v = int(round(c * scale)) if not sc.exact else int(round(c))
+            table[kk] = v
+        return v
+
+    manager = pywrapcp.RoutingIndexManager(m, 1, 0)
+    routing = pywrapcp.RoutingModel(manager)
+    end = routing.End(0)
+    n2i = [manager.NodeToIndex(v) for v in range(m)]
+    i2n = [manager.IndexToNode(i) for i in range(routing.Size())] + [0]
+
+    def transit(i: int, j: int) -> int:
+        a, b = i2n[i], i2n[j]
+        return 0 if a == b else arc(a, b)
+
+    callback = routing.RegisterTransitCallback(transit)
+    routing.SetArcCostEvaluatorOfAllVehicles(callback)
+    # successor domains: node -> its table arcs (index of node 0 as a successor is the end)
+    starts = np.searchsorted(src, np.arange(m + 1))
+    restricted = 0
+    for v in range(m):
+        succ = dst[starts[v]:starts[v + 1]]
+        if succ.size >= m - 1:
+            continue
+        restricted += 1
+        routing.NextVar(n2i[v]).SetValues([end if w == 0 else n2i[w] for w in succ.tolist()])
+    params = pywrapcp.DefaultRoutingSearchParameters()
+    params.first_solution_strategy = fss.Value(first_solution)
+    params.local_search_metaheuristic = lsm.Value(metaheuristic)
+    if time_limit is not None:
+        params.time_limit.FromMilliseconds(max(1, int(round(time_limit * 1000))))
+    if solution_limit is not None:
+        params.solution_limit = int(solution_limit)
+    routing.CloseModelWithParameters(params)
+    first = routing.ReadAssignmentFromRoutes([[n2i[int(v)] for v in t0[1:]]], True)
+    solution = None if first is None else routing.SolveFromAssignmentWithParameters(
+        first, params)
+    code = routing.status()
+    if solution is None:
+        return Outcome((), Status.FAILED, message=f"{note}OR-Tools routing status {code}: no "
+                                                  f"tour")
+    tour = []
+    idx = routing.Start(0)
+    while not routing.IsEnd(idx):
+        tour.append(manager.IndexToNode(idx))
+        idx = solution.Value(routing.NextVar(idx))
+    tour = np.asarray(tour, dtype=np.int64)
+    true = cf.tour_cost(tour)
+    scaled = sum(arc(int(a), int(b)) for a, b in zip(tour, np.roll(tour, -1), strict=True)) \
+        / (scale if not sc.exact else 1.0)
+    limited = metaheuristic in _GUIDED and solution_limit is None
+    status = Status.TIME_LIMIT if limited else Status.FEASIBLE
+    msg = (f"{note}sparse: {len(key)} arcs, {restricted} of {m} successor domains restricted; "
+           f"{metaheuristic}; {sc.describe(m)}; rounding error of this tour "
+           f"{scaled - true:+.3g}")
     return Outcome(cf.decode(tour), status, message=msg)

@@ -44,6 +44,8 @@ class SolverSpec:
     options: the options it declares, with defaults.
     default_time_limit: seconds used when ``solve`` gets ``time_limit=None`` (None: no limit).
     licence: a note when the back-end's licence is not the project's (MIT).
+    sparse_entry_point: ``"module:function"`` run when ``solve`` is given a ``SparseProblem``
+        (candidate lists + pair costs), or None when the solver needs a dense matrix.
     """
 
     name: str
@@ -59,6 +61,12 @@ class SolverSpec:
     options: tuple[Option, ...] = ()
     default_time_limit: float | None = None
     licence: str = ""
+    sparse_entry_point: str | None = None
+
+    @property
+    def accepts_sparse(self) -> bool:
+        """Whether this solver runs on a ``SparseProblem`` (see ``sparse_entry_point``)."""
+        return self.sparse_entry_point is not None
 
     @property
     def defaults(self) -> dict[str, Any]:
@@ -69,15 +77,21 @@ class SolverSpec:
         """Whether ``requires`` can be imported here (checked without importing it)."""
         return self.requires is None or importlib.util.find_spec(self.requires) is not None
 
-    def load(self) -> Callable[..., Any]:
-        """Import and return the solver function (raises when its package is missing)."""
+    def load(self, sparse: bool = False) -> Callable[..., Any]:
+        """Import and return the solver function (raises when its package is missing);
+        ``sparse``: the one for a ``SparseProblem`` (``sparse_entry_point``)."""
         if not self.installed:
             hint = f"pip install 'htetran-opt[{self.extra}]'" if self.extra else (
                 f"install the '{self.requires}' package")
             raise MissingDependencyError(
                 f"solver '{self.name}' needs the optional package '{self.requires}': {hint}"
             )
-        module_name, func_name = self.entry_point.split(":")
+        entry = self.entry_point
+        if sparse:
+            if self.sparse_entry_point is None:
+                raise ValueError(f"solver '{self.name}' has no sparse entry point")
+            entry = self.sparse_entry_point
+        module_name, func_name = entry.split(":")
         return getattr(importlib.import_module(module_name), func_name)
 
 
@@ -112,7 +126,9 @@ register(SolverSpec(
     name="nearest",
     entry_point="solvers.construct:nearest",
     description="nearest-neighbour construction, best of several start nodes",
-    scaling="O(k n^2) for k starts; n = 5,000 in about a second with the default k",
+    scaling="O(k n^2) for k starts; n = 5,000 in about a second with the default k; sparse: "
+            "O(starts n k), n = 10,000 in about a second",
+    sparse_entry_point="solvers.sparse_construct:nearest",
     options=(Option("starts", None,
                     "start nodes tried; None: all while starts * n^2 <= 1e8, else as many as "
                     "fit that budget (node 0 or the fixed start plus seeded random ones)"),),
@@ -121,18 +137,22 @@ register(SolverSpec(
     name="2opt",
     entry_point="solvers.local_search:two_opt",
     description="2-opt (segment reversal, asymmetric-exact deltas); alone it starts from 'nearest'",
-    scaling="O(n^2) numpy per round, several moves per round; n = 1,000 in seconds",
+    scaling="O(n^2) numpy per round, several moves per round; n = 1,000 in seconds; sparse: "
+            "candidate lists + don't-look bits, O(active k) per round",
     can_improve=True,
     options=(_LS_ROUNDS,),
+    sparse_entry_point="solvers.sparse_search:two_opt",
 ))
 register(SolverSpec(
     name="oropt",
     entry_point="solvers.local_search:or_opt",
     description="Or-opt (move a segment of 1..segment_max nodes, no reversal); alone it starts "
                 "from 'nearest'",
-    scaling="O(segment_max n^2) numpy per round; n = 1,000 in seconds",
+    scaling="O(segment_max n^2) numpy per round; n = 1,000 in seconds; sparse: candidate "
+            "lists + don't-look bits, O(segment_max active k) per round",
     can_improve=True,
     options=(_LS_ROUNDS, Option("segment_max", 3, "longest segment moved (1..3 is Or-opt)")),
+    sparse_entry_point="solvers.sparse_search:or_opt",
 ))
 
 
@@ -150,6 +170,11 @@ def get_spec(name: str) -> SolverSpec:
             f"unknown solver '{name}'{hint}; known solvers: {', '.join(SPECS)}"
         )
     return spec
+
+
+def sparse_names() -> list[str]:
+    """The solvers that accept a ``SparseProblem``, in registry order."""
+    return [s.name for s in SPECS.values() if s.accepts_sparse]
 
 
 def available() -> list[Availability]:
@@ -203,6 +228,7 @@ register(SolverSpec(
                                                              "(GREEDY_DESCENT stops at a local "
                                                              "optimum)"),
              Option("solution_limit", None, "stop after this many solutions (None: time only)")),
+    sparse_entry_point="solvers.ortools_routing:ortools_sparse",
 ))
 
 register(SolverSpec(
