@@ -56,6 +56,12 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
             for t in plan.tours
         ],
         "cost": plan.cost,
+        "travel": plan.travel,
+        "detours": [
+            {"from": m.src, "to": m.dst, "straight_m": m.straight_m, "length_m": m.length_m,
+             "path": m.path.tolist()}
+            for m in plan.moves if m.path is not None
+        ],
         "free_wedges": ws.n_free,
         "covered_wedges": tiling.n_covered,
         "uncovered_wedges": np.stack([cx, cy, d], axis=-1).tolist(),
