@@ -102,7 +102,7 @@ def _run_plan(args) -> int:
 
 
 def _write_outputs(args, result, doc, extra=None):
-    from .cli_export import write_outputs
+    from .outdir import write_all
     from .render import render_plan
 
     writers = {
@@ -110,7 +110,7 @@ def _write_outputs(args, result, doc, extra=None):
         "plan.png": lambda p: render_plan(result, p),
         **(extra or {}),
     }
-    return write_outputs(args.out, writers)
+    return write_all(args.out, writers)
 
 
 def _summary(doc: dict, written) -> None:

@@ -9,12 +9,11 @@ bag folder ``trajectory.bag`` (the first, largest region tour; further regions g
 from __future__ import annotations
 
 import math
-import os
-import shutil
 import sys
 from pathlib import Path
 
 from .errors import HtetranError
+from .outdir import write_all
 
 FORMATS = ("csv", "json", "rosbag")
 
@@ -82,38 +81,6 @@ def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "
     return writers
 
 
-def write_outputs(out_dir, writers: dict) -> list[Path]:
-    """:func:`htetran_opt.outdir.write_all`, also when a bag folder of an earlier run is there:
-    existing folders (and old ``.bag`` entries) are moved aside first and put back if anything
-    fails, so the output folder is either fully updated or left as it was."""
-    from .outdir import write_all
-
-    out = Path(out_dir)
-    aside = []
-    try:
-        for name in writers:
-            target = out / name
-            if target.is_dir() or (name.endswith(".bag") and target.exists()):
-                keep = out / f".htetran-old-{os.getpid()}-{name}"
-                try:
-                    os.replace(target, keep)
-                except OSError as exc:
-                    raise HtetranError(f"{target}: cannot replace ({exc.strerror})") from None
-                aside.append((keep, target))
-        written = write_all(out, writers)
-    except BaseException:
-        for keep, target in aside:
-            if not target.exists():
-                os.replace(keep, target)
-        raise
-    for keep, _ in aside:
-        if keep.is_dir():
-            shutil.rmtree(keep, ignore_errors=True)
-        else:
-            keep.unlink(missing_ok=True)
-    return written
-
-
 def summary_lines(traj: dict) -> list[str]:
     """Human-readable lines of a plan.json ``trajectory`` section."""
     lines = [
@@ -169,7 +136,7 @@ def run(args) -> int:
                              where=str(args.plan_json))
     out = Path(args.out) if args.out is not None else Path(args.plan_json).parent
     progress("writing " + ", ".join(formats))
-    written = write_outputs(out, export_writers(motion, formats, args.rate))
+    written = write_all(out, export_writers(motion, formats, args.rate))
     progress.finish()
     cost = doc.get("cost")
     ok = isinstance(cost, dict) and all(

@@ -11,9 +11,17 @@ from pathlib import Path
 from .errors import HtetranError
 
 
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+
+
 def write_all(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -> list[Path]:
-    """Run each ``writers[name](tmp_path)`` in a scratch folder, then move the files into
-    ``out_dir``. If any writer fails, ``out_dir`` is left as it was."""
+    """Run each ``writers[name](tmp_path)`` in a scratch folder inside ``out_dir``, then move
+    the results into place (files or folders, replacing earlier ones). If any writer or move
+    fails, ``out_dir`` is left exactly as it was."""
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -25,10 +33,24 @@ def write_all(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -
     try:
         for name, write in writers.items():
             write(scratch / name)
-        done = []
-        for name in writers:
-            os.replace(scratch / name, out / name)
-            done.append(out / name)
-        return done
+        old = scratch / ".replaced"
+        old.mkdir()
+        aside, placed = [], []
+        try:
+            for name in writers:
+                target = out / name
+                if target.exists() or target.is_symlink():
+                    os.replace(target, old / name)
+                    aside.append(name)
+                os.replace(scratch / name, target)
+                placed.append(name)
+        except OSError as exc:
+            for name in placed:
+                _remove(out / name)
+            for name in aside:
+                os.replace(old / name, out / name)
+            raise HtetranError(f"{out}: cannot write {exc.filename or ''} ({exc.strerror}); "
+                               "the folder is unchanged") from None
+        return [out / name for name in writers]
     finally:
         shutil.rmtree(scratch, ignore_errors=True)

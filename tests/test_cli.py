@@ -53,3 +53,28 @@ def test_user_errors_exit_2_without_traceback(tmp_path, args, message):
     assert message in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("htetran-opt: error:")
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_write_all_replaces_folders_and_leaves_nothing_on_failure(tmp_path):
+    from htetran_opt.errors import HtetranError
+    from htetran_opt.outdir import write_all
+
+    (tmp_path / "a.txt").write_text("old")
+    (tmp_path / "bag").mkdir()
+    (tmp_path / "bag" / "x").write_text("old")
+
+    def bag(p):
+        p.mkdir()
+        (p / "y").write_text("new")
+
+    write_all(tmp_path, {"a.txt": lambda p: p.write_text("new"), "bag": bag})
+    assert (tmp_path / "a.txt").read_text() == "new"
+    assert [f.name for f in (tmp_path / "bag").iterdir()] == ["y"]
+
+    def boom(p):
+        raise HtetranError("writer failed")
+
+    with pytest.raises(HtetranError, match="writer failed"):
+        write_all(tmp_path, {"a.txt": lambda p: p.write_text("newer"), "b.txt": boom})
+    assert (tmp_path / "a.txt").read_text() == "new"
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["a.txt", "bag"]
