@@ -32,8 +32,10 @@ must not overlap a blocked wedge (or the outside of the map) by more than ``tol 
 between the two samples, so the check is sound up to the contact tolerance ``tol`` (1 mm by
 default: tiles sit flush against walls, so exact contact must count as free). A rejected
 segment is planned sequentially and its record says where the footprint would hit.
-Sequential segments are not checked: the paper's three actions are taken as given (a long
-straight move between distant tiles may cross an obstacle; the tour cost ignores that too).
+Sequential segments are not footprint-checked: the paper's three actions are taken as given.
+Their translations follow the plan's moves, which are routed around obstacles with the
+default geodesic travel (``htetran_opt.travel``: the anchor's path never leaves free space);
+with ``travel="straight"`` a long straight move may cross an obstacle, as in the paper.
 """
 
 from __future__ import annotations
