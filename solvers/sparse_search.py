@@ -212,7 +212,7 @@ def _two_opt_moves(tour: _Tour, P: np.ndarray, tol: float):
     ok = (L >= 2) & (L <= m - 1)  # L = m - 1 turns the whole tour around
     delta = np.where(ok, delta + _seg_g(tour, x, np.where(ok, L, 2)), np.inf)
     # prefer the shorter segment among equal deltas (symmetric mirrors)
-    score = delta + (L / m) * tol * 1e-3
+    score = delta + (L / m) * 1e-12 * float(f.max())
     j = np.argmin(score, axis=1)
     r = np.arange(P.size)
     val = delta[r, j]

@@ -268,3 +268,34 @@ def test_closed_form_preserves_costs():
         t = cf.encode(order)
         assert cf.tour_cost(t) == pytest.approx(sp.cost_of(order), rel=1e-12)
         assert cf.decode(np.roll(t, 5)) == tuple(order)
+
+
+@pytest.mark.parametrize("closed, start", MODES)
+@pytest.mark.parametrize("moves", ["oropt", "2opt"])
+def test_every_candidate_move_delta_is_exact_for_asymmetric_costs(moves, closed, start):
+    """Each move the sparse search proposes changes the tour cost by exactly its delta."""
+    from solvers.sparse_search import (
+        _apply_or_opt,
+        _apply_two_opt,
+        _or_opt_moves,
+        _Tour,
+        _two_opt_moves,
+    )
+
+    sp = points_problem(30, 5, seed=12, asym=0.8, closed=closed, start=start)
+    cf = sparse_closed_form(sp)
+    rng = np.random.default_rng(3)
+    t = rng.permutation(cf.m)
+    tour = _Tour(cf, t)
+    positions = np.arange(cf.m)
+    if moves == "oropt":
+        cand = _or_opt_moves(tour, positions, 3, -np.inf)
+    else:
+        cand = _two_opt_moves(tour, positions, -np.inf)
+    assert len(cand) >= sp.n  # a best move per position (the dummy has no list)
+    for mv in cand:
+        trial = _Tour(cf, t)
+        (_apply_or_opt if moves == "oropt" else _apply_two_opt)(trial, [mv])
+        assert sorted(trial.t) == list(range(cf.m))
+        assert trial.cost == pytest.approx(cf.tour_cost(trial.t), rel=1e-12, abs=1e-12)
+        assert trial.cost - tour.cost == pytest.approx(mv[0], rel=1e-9, abs=1e-9)
