@@ -11,7 +11,7 @@ from __future__ import annotations
 import shlex
 import sys
 
-from .bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers
+from .bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers, tiling_seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -41,6 +41,10 @@ def add_parser(subparsers) -> None:
                    help=f"tsplib suite: largest dimension taken (default {DEFAULT_MAX_N})")
     p.add_argument("--profile", default="paper", choices=("paper", "kinematic"),
                    help="energy profile of the built-in map suites (default paper)")
+    p.add_argument("--tiling-seed", default=None,
+                   help="built-in map suites: 'run' (each run tiles with its own seed, as "
+                        "'plan --seed'; the generated suite's default) or a fixed seed for "
+                        "every run's tiling (the paper suite's default: 0, one tiling per map)")
     p.add_argument("--no-plots", action="store_true", help="skip pareto.png and plans/*.png")
     p.add_argument("--plan-dpi", type=int, default=80, help="plan png resolution (default 80)")
     p.add_argument("--strict", action="store_true", help="exit 1 when any run failed")
@@ -78,7 +82,9 @@ def run(args) -> int:
         base = args.suite.split(":", 1)[0]
         if base in ("paper", "generated", "tsplib"):
             kw.update(sizes=_sizes(args.sizes), tsplib_dir=args.tsplib_dir, max_n=args.max_n,
-                      profile=args.profile)
+                      profile=args.profile,
+                      tiling_seed=("default" if args.tiling_seed is None else
+                                   tiling_seed_value(args.tiling_seed, "--tiling-seed")))
         suite = resolve_suite(args.suite, **kw)
         command = "htetran-opt " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
             if sys.argv and sys.argv[0].endswith("htetran-opt") else None
@@ -91,7 +97,8 @@ def run(args) -> int:
         return 2
     for line in summary_lines(rows):
         print(line)
+    plans = any(r.get("plan_png") for r in rows)
     print(f"wrote {args.out}/pareto.md, pareto.csv"
-          + ("" if args.no_plots else ", pareto.png, plans/*.png"))
+          + ("" if args.no_plots else ", pareto.png") + (", plans/*.png" if plans else ""))
     failed = any(r["status"] != "ok" for r in rows)
     return 1 if (failed and args.strict) else 0

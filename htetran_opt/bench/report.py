@@ -124,6 +124,18 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
            "`solvers.bounds.lower_bound` on the same region problems, computed once per "
            "instance); *energy*, *travel time* — the trajectory report of "
            "`htetran_opt.motion` (sequential phases, power model of `robot.toml`).", ""]
+    per_map = {}
+    for r in rows:
+        if r["map"] in maps and r.get("tiling_seed") not in (None, ""):
+            per_map.setdefault(r["map"], set()).add(str(r["tiling_seed"]))
+    if per_map and all(len(v) == 1 for v in per_map.values()):
+        seeds = sorted({next(iter(v)) for v in per_map.values()})
+        out += [f"Each map is tiled once (tiling seed {', '.join(seeds)}) and every solver "
+                "tours the same tiles; the run seeds vary only the solvers.", ""]
+    elif per_map:
+        out += ["Each run tiles its map with its own seed (as `htetran-opt plan --seed`), so "
+                "the spreads include the tiling's; Pareto flags compare runs on the same "
+                "tiling.", ""]
     if not has_energy:
         out += ["**Trajectory energy and time are missing**: `htetran_opt.motion` was not "
                 "available when this ran; they are left empty, not estimated.", ""]

@@ -38,7 +38,7 @@ from .suites import GENERATORS, Config, RunSpec, Suite
 #: CSV columns, in order (see the README, "Benchmarks").
 COLUMNS = (
     "run", "suite", "map", "map_source", "seed", "solver", "options", "time_limit_s", "profile",
-    "tiling", "tiling_time_limit_s", "travel", "closed", "robot", "motion",
+    "tiling", "tiling_time_limit_s", "tiling_seed", "travel", "closed", "robot", "motion",
     "status", "error",
     "n", "regions", "uncovered_share",
     "cost", "cost_translation", "cost_transformation", "cost_orientation",
@@ -251,9 +251,9 @@ def instance_task(run: RunSpec) -> dict:
         from ..tiling import tile
 
         robot = load_robot(run.config.robot)
-        seed = run.instance_key[2]
-        ws = build_workspace(run.map.source, seed, robot.cell_size_m)
-        tiling = tile(ws, run.config.tiling, time_limit=run.config.tiling_time_limit, seed=seed)
+        ws = build_workspace(run.map.source, run.workspace_seed, robot.cell_size_m)
+        tiling = tile(ws, run.config.tiling, time_limit=run.config.tiling_time_limit,
+                      seed=run.tiling_seed)
         return {"ok": True, "tiling": tiling, "hash": tiling_hash(tiling), "reference": None,
                 "tiling_time_s": time.perf_counter() - t0}
     except Exception as exc:  # noqa: BLE001 - recorded with the runs that needed it
@@ -313,7 +313,7 @@ def _png_bytes(plan, dpi: int) -> bytes:
         w, h = img.size
         img = img.resize((max(1, round(w * dpi / 120)), max(1, round(h * dpi / 120))),
                          Image.LANCZOS)
-    img = img.convert("RGB").quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+    img = img.convert("RGB").quantize(colors=128, method=Image.Quantize.FASTOCTREE)
     buf = io.BytesIO()
     img.save(buf, format="PNG", optimize=True)
     return buf.getvalue()
@@ -328,6 +328,7 @@ def base_row(suite_name: str, run: RunSpec) -> dict:
         "profile": c.profile if run.map.kind == "map" else None,
         "tiling": c.tiling if run.map.kind == "map" else None,
         "tiling_time_limit_s": c.tiling_time_limit if run.map.kind == "map" else None,
+        "tiling_seed": run.tiling_seed if run.map.kind == "map" else None,
         "travel": c.travel if run.map.kind == "map" else None,
         "closed": c.closed, "robot": c.robot or ("default" if run.map.kind == "map" else None),
         "motion": c.motion if run.map.kind == "map" else None,

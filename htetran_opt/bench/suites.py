@@ -32,6 +32,8 @@ PAPER_MAPS = ("scenario1", "scenario2", "testbed")
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
 PAPER_SOLVERS = ("zigzag", "spiral", "nearest+oropt", "aco", "ortools", "lkh", "exact")
 DEFAULT_SEEDS = 3
+#: The paper suite tiles every map once, with this seed; the run seeds vary the solvers.
+PAPER_TILING_SEED = 0
 DEFAULT_TIME_LIMIT = 10.0
 GENERATED_SIZES = (20, 50, 100)
 GENERATORS = ("random_room", "office_floor")
@@ -55,6 +57,7 @@ class Config:
     profile: str = "paper"
     tiling: str = "auto"
     tiling_time_limit: float = 5.0
+    tiling_seed: int | None = None  # None: the run's seed (as ``htetran-opt plan --seed``)
     travel: str = "geodesic"
     closed: bool = True
     robot: str | None = None  # robot TOML path, None = built-in
@@ -92,9 +95,20 @@ class RunSpec:
         c = self.config
         if self.map.kind == "tsplib":
             return ("tsplib", self.map.source)
-        fixed_seed = _generator_fixed_seed(self.map.source)
-        return ("map", self.map.source, self.seed if fixed_seed is None else fixed_seed,
-                c.robot, c.tiling, c.tiling_time_limit)
+        return ("map", self.map.source, self.workspace_seed, self.tiling_seed, c.robot,
+                c.tiling, c.tiling_time_limit)
+
+    @property
+    def workspace_seed(self) -> int | None:
+        """The seed a generated workspace is drawn from (None for maps that are given)."""
+        if self.map.source.split(":")[0] not in GENERATORS:
+            return None
+        fixed = _generator_fixed_seed(self.map.source)
+        return self.seed if fixed is None else fixed
+
+    @property
+    def tiling_seed(self) -> int:
+        return self.seed if self.config.tiling_seed is None else self.config.tiling_seed
 
 
 @dataclass(frozen=True)
@@ -173,6 +187,17 @@ def seed_list(value, where: str) -> list[int]:
     raise SuiteError(f"{where}: expected a count or a list of non-negative seeds, got {value!r}")
 
 
+def tiling_seed_value(value, where: str) -> int | None:
+    """``"run"`` (None: each run tiles with its own seed) or a fixed non-negative seed."""
+    if value is None or value == "run":
+        return None
+    if isinstance(value, str) and value.isdigit():
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise SuiteError(f"{where}: expected 'run' or a non-negative integer, got {value!r}")
+    return value
+
+
 def _time_limit(value, where: str) -> float | None:
     if value is None or value == "none":
         return None
@@ -212,14 +237,16 @@ def expand(name: str, kind: str, maps: list[MapSpec], solver_names: list[str],
 def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: int | None = None,
                   time_limit: float | None | str = "default", sizes: list[int] | None = None,
                   tsplib_dir: str | None = None, max_n: int = DEFAULT_MAX_N,
-                  profile: str = "paper") -> Suite:
+                  profile: str = "paper", tiling_seed: int | None | str = "default") -> Suite:
     """``paper``, ``generated`` or ``tsplib`` (``tsplib:DIR`` is ``tsplib`` with ``tsplib_dir``)."""
     if name.startswith("tsplib:"):
         name, tsplib_dir = "tsplib", name.split(":", 1)[1]
     seeds_l = seed_list(DEFAULT_SEEDS if seeds is None else seeds, "--seeds")
     tl = DEFAULT_TIME_LIMIT if time_limit == "default" else _time_limit(time_limit,
                                                                           "--time-limit")
-    base = Config(solver="", time_limit=tl, profile=profile)
+    if tiling_seed == "default":  # paper: one tiling per map (as the paper); else per run
+        tiling_seed = PAPER_TILING_SEED if name == "paper" else None
+    base = Config(solver="", time_limit=tl, profile=profile, tiling_seed=tiling_seed)
     if name == "paper":
         names = solver_names or default_paper_solvers()
         maps = [MapSpec(m, m) for m in PAPER_MAPS]
@@ -290,8 +317,8 @@ def _tsplib_dimension(path: Path) -> int | None:
 # --------------------------------------------------------------------------- suite files
 
 _TOP_KEYS = {"name", "kind", "maps", "tsplib_dir", "max_n", "solvers", "seeds", "time_limit",
-             "profile", "tiling", "tiling_time_limit", "travel", "closed", "robot", "motion",
-             "bound_time_limit", "options", "group"}
+             "profile", "tiling", "tiling_time_limit", "tiling_seed", "travel", "closed",
+             "robot", "motion", "bound_time_limit", "options", "group"}
 _GROUP_KEYS = _TOP_KEYS - {"name", "kind", "group", "tsplib_dir", "max_n"}
 
 
@@ -413,6 +440,7 @@ def _expand_spec(spec: dict, where: str, base_dir: Path, kind: str, start: int) 
         raise SuiteError(f"{where}: motion: expected one of {', '.join(MOTION_MODES)}, "
                          f"got {motion!r}")
     ttl = _time_limit(spec.get("tiling_time_limit", 5.0), f"{where}: tiling_time_limit")
+    tiling_seed = tiling_seed_value(spec.get("tiling_seed", "run"), f"{where}: tiling_seed")
     btl = _time_limit(spec.get("bound_time_limit", 60.0), f"{where}: bound_time_limit")
     closed = get("closed", bool, True)
     robot = get("robot", str, None)
@@ -423,8 +451,8 @@ def _expand_spec(spec: dict, where: str, base_dir: Path, kind: str, start: int) 
         if not isinstance(v, dict):
             raise SuiteError(f"{where}: options.{k}: expected a table of solver options")
     base = Config(solver="", time_limit=tl, profile=profile, tiling=tiling,
-                  tiling_time_limit=ttl or 5.0, travel=travel, closed=closed, robot=robot,
-                  motion=motion, bound_time_limit=btl or 60.0)
+                  tiling_time_limit=ttl or 5.0, tiling_seed=tiling_seed, travel=travel,
+                  closed=closed, robot=robot, motion=motion, bound_time_limit=btl or 60.0)
     return expand("", kind, maps, names, seeds, base, options, start=start)
 
 
