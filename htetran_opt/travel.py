@@ -95,6 +95,26 @@ def segments_clear(ws: Workspace, a: np.ndarray, b: np.ndarray, *, step_cells: f
     return out
 
 
+def _reach_pairs(free: np.ndarray, node: np.ndarray, reach: int):
+    """Node pairs (a < b) of free wedges in cells at most ``reach`` apart (same cell too)."""
+    ny, nx, _ = free.shape
+    cy, cx, d = np.nonzero(free)
+    src = node[(cy * nx + cx) * 4 + d]
+    out_a, out_b = [], []
+    for dx in range(-reach, reach + 1):
+        for dy in range(-reach, reach + 1):
+            tx, ty = cx + dx, cy + dy
+            inside = (tx >= 0) & (tx < nx) & (ty >= 0) & (ty < ny)
+            for e in range(4):
+                m = inside.copy()
+                m[inside] &= free[ty[inside], tx[inside], e]
+                dst = node[(ty[m] * nx + tx[m]) * 4 + e]
+                keep = src[m] < dst
+                out_a.append(src[m][keep])
+                out_b.append(dst[keep])
+    return np.concatenate(out_a), np.concatenate(out_b)
+
+
 @dataclass(frozen=True)
 class WedgeGraph:
     """Free wedges as graph nodes (their centroids) with edges between edge neighbours."""
@@ -104,7 +124,10 @@ class WedgeGraph:
     graph: object  # scipy csr (v, v)
 
     @classmethod
-    def build(cls, ws: Workspace) -> WedgeGraph:
+    def build(cls, ws: Workspace, reach_cells: int = 1) -> WedgeGraph:
+        """Edges join wedges that share an edge, and (``reach_cells`` > 0) any two free wedges
+        at most that many cells apart whose centroid-to-centroid segment is clear: more
+        directions, so graph paths zigzag far less than on edge neighbours alone."""
         free = ws.free
         ny, nx, _ = free.shape
         ids = np.arange(free.size).reshape(free.shape)
@@ -123,6 +146,10 @@ class WedgeGraph:
         pairs.append((ids[:, :-1, 1][m], ids[:, 1:, 3][m]))
         a = node[np.concatenate([p[0] for p in pairs])]
         b = node[np.concatenate([p[1] for p in pairs])]
+        if reach_cells > 0:
+            ra, rb = _reach_pairs(free, node, reach_cells)
+            ok = segments_clear(ws, xy[ra], xy[rb])
+            a, b = np.concatenate([a, ra[ok]]), np.concatenate([b, rb[ok]])
         w = np.linalg.norm(xy[a] - xy[b], axis=1)
         v = len(xy)
         g = coo_matrix((np.concatenate([w, w]), (np.concatenate([a, b]), np.concatenate([b, a]))),
