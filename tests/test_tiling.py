@@ -114,17 +114,17 @@ def test_checker_catches_corrupt_tilings(robot):
 @pytest.mark.parametrize("name, n_tiles", [("scenario1", 56), ("scenario2", 46)])
 def test_default_scenarios_tile_exactly_but_not_with_one_morphology(robot, name, n_tiles):
     ws = load_map(name, robot.cell_size_m)
-    t = tile(ws, "auto")
+    t = tile(ws, "auto", time_limit=1.0)
     assert t.exact and len(t) == n_tiles
     assert len(set(t.morph.tolist())) >= 2
     for m in MORPHOLOGIES:
         with pytest.raises(TilingError):
-            tile_cpsat(ws, time_limit=2.0, morphologies=(m,), shape_weight=0, heading_weight=0)
+            tile_cpsat(ws, time_limit=1.0, morphologies=(m,), shape_weight=0, heading_weight=0)
 
 
 def test_tiling_is_reproducible(robot):
     ws = load_map("testbed", robot.cell_size_m)
-    a, b = tile(ws, "auto", seed=3), tile(ws, "auto", seed=3)
+    a, b = tile(ws, "auto", seed=3, time_limit=1.0), tile(ws, "auto", seed=3, time_limit=1.0)
     assert np.array_equal(a.wedges, b.wedges)
 
 

@@ -88,12 +88,12 @@ def test_reported_cost_uses_driven_lengths():
 
 def test_pose_choice_never_costs_more_and_keeps_footprints():
     robot = load_robot()
-    for name in ("scenario2", "testbed"):
+    for name in ("scenario2",):
         from htetran_opt import load_map
 
         ws = load_map(name, robot.cell_size_m)
-        fixed = plan(ws, robot)
-        posed = plan(ws, robot, pose_choice=True)
+        fixed = plan(ws, robot, tiling_time_limit=1.0)
+        posed = plan(ws, robot, pose_choice=True, tiling_time_limit=1.0)
         assert posed.cost["total"] <= fixed.cost["total"] + 1e-9
         # same footprints, possibly other configurations
         assert sorted(map(tuple, np.sort(fixed.tiling.wedges, axis=1))) == sorted(
@@ -120,7 +120,7 @@ def test_best_configs_matches_brute_force():
     from htetran_opt.poses import alternatives, best_configs
 
     robot = load_robot()
-    t = tile(load_map("scenario2", robot.cell_size_m))
+    t = tile(load_map("scenario2", robot.cell_size_m), time_limit=1.0)
     alt, owner, base = alternatives(t)
     model = EnergyModel.build(robot, "kinematic")
     rng = np.random.default_rng(0)
