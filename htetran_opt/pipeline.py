@@ -19,6 +19,7 @@ from .energy import EnergyModel
 from .errors import HtetranError
 from .poses import alternatives, best_configs
 from .robot import Robot
+from .sparse_costs import sparse_problem
 from .tiling import Tiling, tile
 from .travel import polyline_length, route_moves, travel_lengths, waypoint_nodes
 from .waypoints import Tiles, tiles_from_tiling
@@ -27,6 +28,8 @@ from .workspace import Workspace
 log = logging.getLogger(__name__)
 
 DEFAULT_SOLVER = "nearest+oropt"
+#: Regions with more tiles than this are solved on sparse candidate lists (k nearest).
+DENSE_MAX_TILES = 2000
 
 
 TRAVEL_MODES = ("geodesic", "straight")
@@ -78,8 +81,12 @@ class Plan:
 
 def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: EnergyModel,
                    closed: bool, name: str, travel: str = "geodesic"):
-    """The region's solver problem and its travel lengths (None for straight travel)."""
+    """The region's solver problem and its travel lengths (None for straight travel).
+
+    Regions above ``DENSE_MAX_TILES`` get a sparse problem (``sparse_costs``)."""
     sub = tiles.take(index)
+    if len(index) > DENSE_MAX_TILES:
+        return sparse_problem(ws, sub, model, closed, name, travel=travel)
     lengths = travel_lengths(ws, sub.xy, sub.blocks) if travel == "geodesic" else None
     cost = model.matrix(sub, factor=None if lengths is None else lengths.factor)
     return solvers.Problem(cost, closed=closed, features=sub.features(), name=name), lengths
@@ -172,6 +179,9 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
     model = EnergyModel.build(robot, profile)
     # validate the solver name and options before any long work
     chain = solvers.api.parse_chain(solver)
+    if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
+        raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
+                           f"{DENSE_MAX_TILES} tiles")
     if pose_choice:
         improver = chain[-1].name if chain[-1].can_improve else "oropt"
         alt, owner, choice = alternatives(tiling)

@@ -271,3 +271,48 @@ def route_moves(ws: Workspace, xy: np.ndarray, travel: TravelLengths, moves: np.
         poly = np.vstack([xy[i], poly, xy[j]])
         out.append(string_pull(ws, poly))
     return out
+
+
+@dataclass(frozen=True)
+class SparseTravel:
+    """Travel lengths of the ``k`` nearest neighbours of every tile only (large regions).
+
+    ``neighbours`` (n, k) tile indices, ``factor`` (n, k) travel length / straight length of
+    each candidate move (1 when clear; the wedge-graph detour otherwise, within ``radius_m``
+    of graph distance, else 1 = unverified). Moves outside the lists are priced straight and
+    checked and routed by :func:`route_moves` once a tour uses them.
+    """
+
+    neighbours: np.ndarray
+    factor: np.ndarray
+    graph: WedgeGraph
+    nodes: np.ndarray
+
+
+def sparse_travel(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int = 16,
+                  radius_m: float = 3.0, batch: int = 256) -> SparseTravel:
+    n = len(xy)
+    graph = WedgeGraph.build(ws)
+    nodes = waypoint_nodes(ws, graph, blocks)
+    kk = min(k, n - 1)
+    _, near = cKDTree(xy).query(xy, k=kk + 1)
+    near = np.asarray(near).reshape(n, kk + 1)
+    # drop each row's own index (the nearest is itself unless points coincide)
+    mask = near != np.arange(n)[:, None]
+    mask &= np.cumsum(mask, axis=1) <= kk  # rows where the point itself was not listed
+    nb = near[mask].reshape(n, kk)
+    a = np.repeat(np.arange(n), kk)
+    b = nb.ravel()
+    straight = np.linalg.norm(xy[a] - xy[b], axis=1)
+    factor = np.ones(n * kk)
+    blocked = ~segments_clear(ws, xy[a], xy[b])
+    srcs = np.unique(a[blocked])
+    for lo in range(0, len(srcs), batch):
+        s = srcs[lo:lo + batch]
+        d = graph.distances(nodes[s], nodes, limit=radius_m)
+        pos = {int(i): r for r, i in enumerate(s)}
+        sel = np.flatnonzero(blocked & np.isin(a, s))
+        lengths = d[[pos[int(i)] for i in a[sel]], b[sel]]
+        ok = np.isfinite(lengths) & (straight[sel] > 0)
+        factor[sel[ok]] = np.maximum(1.0, lengths[ok] / straight[sel[ok]])
+    return SparseTravel(nb, factor.reshape(n, kk), graph, nodes)

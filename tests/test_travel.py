@@ -139,3 +139,23 @@ def test_best_configs_matches_brute_force():
         assert model.breakdown(alt, list(chosen), closed)["total"] == pytest.approx(best)
         assert all(owner[c] == i for c, i in zip(chosen, order, strict=True))
     assert all(owner[base[i]] == i for i in range(len(t)))
+
+
+def test_sparse_regions_plan_valid_tours(monkeypatch):
+    import htetran_opt.pipeline as pipeline
+
+    robot = load_robot()
+    ws = from_text(TWO_ROOMS, robot.cell_size_m)
+    dense = plan(ws, robot, tiling_method="cpsat")
+    monkeypatch.setattr(pipeline, "DENSE_MAX_TILES", 10)
+    sparse = plan(ws, robot, tiling_method="cpsat")
+    assert sparse.tours[0].result.solver == "nearest+oropt"
+    assert sorted(sparse.order) == list(range(len(sparse.tiles)))
+    for m in sparse.moves:
+        pts = (np.array([sparse.tiles.xy[m.src], sparse.tiles.xy[m.dst]]) if m.path is None
+               else m.path)
+        assert all(_brute_segment_clear(ws, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
+    # candidate lists make a weaker but comparable neighbourhood
+    assert sparse.cost["total"] <= 1.25 * dense.cost["total"]
+    with pytest.raises(Exception, match="pose choice needs a dense cost matrix"):
+        plan(ws, robot, tiling_method="cpsat", pose_choice=True)
