@@ -195,8 +195,9 @@ def _tsp_table(maps, recs) -> list[str]:
 
 def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     """Energy against time per map (cost against compute time where those are missing):
-    every run a small point, each solver's mean a labelled marker, the (x, y) Pareto front
-    of the solver means drawn as a step line."""
+    every run a small point, each solver's mean a marker, the (x, y) Pareto front of the
+    solver means dashed. Top row: all solvers; bottom row: a zoom on the means near the
+    front (within 12 % of the best on both axes), labels set out at the right."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -204,52 +205,76 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
 
     ok = [r for r in rows if r.get("status") == "ok"]
     maps = list(dict.fromkeys(r["map"] for r in rows))
-    cols = min(3, max(1, len(maps)))
-    nrows = math.ceil(len(maps) / cols)
-    fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.8 * nrows), squeeze=False)
+    cols = max(1, len(maps))
+    fig, axes = plt.subplots(2, cols, figsize=(4.4 * cols, 7.4), squeeze=False)
     solver_names = list(dict.fromkeys(r["solver"] for r in rows))
     cmap = plt.get_cmap("tab10" if len(solver_names) <= 10 else "tab20")
     colour = {s: cmap(i % cmap.N) for i, s in enumerate(solver_names)}
-    for ax, m in zip(axes.flat, maps, strict=False):
+    for k, m in enumerate(maps):
+        top, zoom = axes[0, k], axes[1, k]
         mine = [r for r in ok if r["map"] == m]
-        energy = mine and all(_num(r.get("energy_J")) is not None for r in mine)
+        energy = bool(mine) and all(_num(r.get("energy_J")) is not None for r in mine)
         xk, yk = ("time_s", "energy_J") if energy else ("compute_time_s", "cost")
         xl, yl = (("trajectory time [s]", "trajectory energy [J]") if energy else
                   ("compute time [s]", "cost" if mine and mine[0].get("tiling") in (None, "")
                    else "cost weight [kg·m]"))
-        means = []
+        runs, means = {}, []
         for s in solver_names:
             pts = [(_num(r[xk]), _num(r[yk])) for r in mine if r["solver"] == s]
             pts = [p for p in pts if None not in p]
-            if not pts:
-                continue
-            xs, ys = zip(*pts, strict=True)
-            ax.scatter(xs, ys, s=12, color=colour[s], alpha=0.35, lw=0)
-            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-            means.append((mx, my, s))
-            ax.scatter([mx], [my], s=44, color=colour[s], edgecolors="black", lw=0.6,
-                       label=s, zorder=3)
-            ax.annotate(s, (mx, my), textcoords="offset points", xytext=(4, 3), fontsize=7)
+            if pts:
+                runs[s] = pts
+                means.append((sum(x for x, _ in pts) / len(pts),
+                              sum(y for _, y in pts) / len(pts), s))
+        front = []
         if means:
             mask = pareto_mask([(x, y) for x, y, _ in means])
-            front = sorted((x, y) for (x, y, _), k in zip(means, mask, strict=True) if k)
-            fx, fy = zip(*front, strict=True)
-            ax.step(fx, fy, where="post", color="black", lw=1.0, ls="--", zorder=2,
-                    label="Pareto front (means)")
-        if not energy and xk == "compute_time_s" and means and min(x for x, _, _ in means) > 0:
-            ax.set_xscale("log")
-        ax.set_title(m, fontsize=9)
-        ax.set_xlabel(xl, fontsize=8)
-        ax.set_ylabel(yl, fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[len(maps):]:
-        ax.axis("off")
-    handles, labels = axes.flat[0].get_legend_handles_labels()
+            front = sorted((x, y) for (x, y, _), f in zip(means, mask, strict=True) if f)
+        bx = min((x for x, _, _ in means), default=0.0)
+        by = min((y for _, y, _ in means), default=0.0)
+        near = [t for t in means if t[0] <= 1.12 * bx + 1e-12 and t[1] <= 1.12 * by + 1e-12]
+        for ax, subset in ((top, means), (zoom, near)):
+            names = {s for _, _, s in subset}
+            for s, pts in runs.items():
+                if s not in names:
+                    continue
+                ax.scatter(*zip(*pts, strict=True), s=12, color=colour[s], alpha=0.35, lw=0)
+            for x, y, s in subset:
+                ax.scatter([x], [y], s=44, color=colour[s], edgecolors="black", lw=0.6,
+                           zorder=3, label=s if ax is top else None)
+            if front:
+                fx, fy = zip(*front, strict=True)
+                ax.step(fx, fy, where="post", color="black", lw=1.0, ls="--", zorder=2,
+                        label="Pareto front (solver means)" if ax is top and k == 0 else None)
+            ax.set_xlabel(xl, fontsize=8)
+            ax.set_ylabel(yl, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+        far = [t for t in means if t not in near]
+        for x, y, s in far:
+            top.annotate(s, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7)
+        if near:
+            xs = [x for x, _, _ in near] + [x for s in (n for _, _, n in near)
+                                            for x, _ in runs[s]]
+            ys = [y for _, y, _ in near] + [y for s in (n for _, _, n in near)
+                                            for _, y in runs[s]]
+            x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+            dx, dy = (x1 - x0) or abs(x0) * 0.02 or 1.0, (y1 - y0) or abs(y0) * 0.02 or 1.0
+            zoom.set_xlim(x0 - 0.08 * dx, x1 + 0.6 * dx)
+            zoom.set_ylim(y0 - 0.1 * dy, y1 + 0.1 * dy)
+            order = sorted(near, key=lambda t: t[1])
+            for i, (x, y, s) in enumerate(order):
+                ty = y0 + (i + 0.5) / len(order) * (y1 - y0 + 1e-12) if len(order) > 1 else y
+                zoom.annotate(s, (x, y), xytext=(x1 + 0.15 * dx, ty), fontsize=7,
+                              va="center", arrowprops={"arrowstyle": "-", "lw": 0.5,
+                                                       "color": "0.4"})
+        top.set_title(m, fontsize=9)
+        zoom.set_title(f"{m}: near the front", fontsize=8)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, labels, loc="lower center", ncol=min(5, len(labels)), fontsize=7,
                    frameon=False)
-    fig.tight_layout(rect=(0, 0.08 if nrows == 1 else 0.05, 1, 1))
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
 

@@ -37,7 +37,8 @@ from .suites import GENERATORS, Config, RunSpec, Suite
 
 #: CSV columns, in order (see the README, "Benchmarks").
 COLUMNS = (
-    "run", "suite", "map", "map_source", "seed", "solver", "options", "time_limit_s", "profile",
+    "run", "suite", "map", "map_source", "seed", "solver", "options", "effective_options",
+    "time_limit_s", "profile",
     "tiling", "tiling_time_limit_s", "tiling_seed", "travel", "closed", "robot", "motion",
     "status", "error",
     "n", "regions", "uncovered_share",
@@ -361,6 +362,7 @@ def _tsplib_run(run: RunSpec, instance: dict) -> dict:
     if res.status is solvers.Status.FAILED:
         raise RuntimeError(f"solver failed: {res.message}")
     return {"n": problem.n, "regions": 1, "cost": res.cost, "tour_cost": res.cost,
+            "effective_options": _effective(res),
             "compute_time_s": res.wall_time_s, "solver_status": res.status.value,
             "_solver_lb": {0: res.lower_bound}}
 
@@ -392,6 +394,7 @@ def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
         "motion_time_s": motion_time,
         "solver_status": min(statuses, key=rank.get) if statuses else "optimal",
         "tour_cost": float(sum(r.cost for r in results)),
+        "effective_options": _effective(results[0]) if results else None,
         "_solver_lb": {int(t.region): (t.result.lower_bound if t.result is not None else 0.0)
                        for t in plan.tours},
     }
@@ -399,6 +402,16 @@ def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
     if render_dpi:
         out["_png"] = _png_bytes(plan, render_dpi)
     return out
+
+
+def _effective(result) -> str:
+    """The solver options in effect (defaults filled in), as JSON."""
+    import json
+
+    from solvers.result import _jsonable
+
+    opts = {k: _jsonable(v) for k, v in result.options.items() if k not in ("seed", "time_limit")}
+    return json.dumps(opts, sort_keys=True)
 
 
 def _uncovered_share(plan) -> float:
