@@ -136,9 +136,8 @@ def _add_solvers(sub) -> None:
 
 def _run_solvers(args) -> int:
     for a in solvers.available():
-        spec = a.spec if hasattr(a, "spec") else a
-        ok = getattr(a, "ok", getattr(a, "available", True))
-        print(f"{spec.name:12s} {'yes' if ok else 'no '}  {spec.description}")
+        note = "" if a.available else f" (missing: {a.missing})"
+        print(f"{a.name:12s} {'yes' if a.available else 'no '}  {a.spec.description}{note}")
     return 0
 
 
