@@ -26,6 +26,8 @@ time_limit = 2
 [[group]]
 maps = ["room.txt"]
 solvers = ["zigzag", "nearest+oropt", "exact"]
+[group.options.exact]   # one CP-SAT worker: the same optimal tour every time
+workers = 1
 
 [[group]]   # a solver given an option it does not take: both seeds fail, the rest go on
 maps = ["room.txt"]
@@ -88,7 +90,9 @@ def test_tiny_suite_csv(tiny):
     assert len(ok) == 6
     for r in ok:
         assert r["error"] == "" and int(r["n"]) == 23
-        assert r["options"] == "{}" and float(r["time_limit_s"]) == 2.0
+        assert r["options"] == ('{"workers": 1}' if r["solver"] == "exact" else "{}")
+        assert '"workers": 1' in r["effective_options"] or r["solver"] != "exact"
+        assert float(r["time_limit_s"]) == 2.0
         assert r["tiling_seed"] == r["seed"] and r["profile"] == "paper"
         terms = sum(float(r[k]) for k in ("cost_translation", "cost_transformation",
                                           "cost_orientation"))
