@@ -12,6 +12,8 @@ instance in the table; ``pair_cost calls`` counts the pairs the solve priced (de
 final cost check only).
 
     python benchmarks/bench_sparse.py --out benchmarks/results/sparse.md
+
+A ``## Notes`` section already in the output file is kept below the new table.
 """
 
 from __future__ import annotations
@@ -156,6 +158,8 @@ def main(argv=None) -> None:
     print(text)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
+        if args.out.exists() and "\n## Notes" in args.out.read_text():  # keep hand notes
+            text += "\n## Notes" + args.out.read_text().split("\n## Notes", 1)[1]
         args.out.write_text(text)
 
 

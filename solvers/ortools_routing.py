@@ -100,9 +100,12 @@ def ortools_sparse(problem: SparseProblem, *, init=None, time_limit=None,
     priced with ``pair_cost`` and cached). The search starts from ``init`` or, when there is
     none, from the sparse ``nearest`` order (``first_solution`` is then not used: a
     first-solution strategy can dead-end in restricted domains). Costs are scaled to integers
-    as in the dense solver, against the largest arc cost in the table. A Python callback is far
-    slower than a transit matrix: at n = 10,000 expect a few hundred improving moves in a 60 s
-    limit (benchmarks/results/sparse.md); use it after ``nearest+oropt``, with a time limit.
+    as in the dense solver, against the largest arc cost in the table. With complete lists
+    (k = n - 1) it is the dense model and finds the same tours. A Python callback is far slower
+    than a transit matrix: at n = 10,000, k = 10, building the model takes about 10 s and a 30 s
+    guided local search improved a ``nearest+oropt`` tour by only 0.35 % (peak RSS 266 MB;
+    benchmarks/results/sparse.md), so at that size it is a polish after ``nearest+2opt+oropt``
+    with a time limit, not a replacement.
     """
     from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 

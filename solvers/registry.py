@@ -220,7 +220,8 @@ register(SolverSpec(
     entry_point="solvers.ortools_routing:ortools",
     description="OR-Tools routing: first-solution strategy + guided local search to the time "
                 "limit (integer-scaled costs)",
-    scaling="5 s: 0 % to n = 70, ~1-3 % at n = 100-300, ~9-10 % at n = 1,000",
+    scaling="5 s: 0 % to n = 70, ~1-3 % at n = 100-300, ~9-10 % at n = 1,000; sparse "
+            "(candidate domains, Python callback): n = 10,000 runs, 30 s gains ~0.4 %",
     can_improve=True,
     default_time_limit=5.0,
     options=(Option("first_solution", "PATH_CHEAPEST_ARC", "FirstSolutionStrategy name"),
