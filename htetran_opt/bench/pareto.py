@@ -52,6 +52,10 @@ def _num(value) -> float | None:
     return v if math.isfinite(v) else None
 
 
+def _flag(value) -> bool:
+    return value is True or str(value).lower() == "true"
+
+
 def flag_rows(rows: list[dict]) -> None:
     """Set ``pareto``, ``pareto_et`` and ``pareto_objectives`` on every row (in place);
     failed rows get False."""
@@ -95,8 +99,8 @@ def aggregate(rows: list[dict], keys: Sequence[str]) -> list[dict]:
         if row.get("status") == "ok":
             rec["ok"] += 1
             rec["_rows"].append(row)
-            rec["pareto"] += bool(row.get("pareto"))
-            rec["pareto_et"] += bool(row.get("pareto_et"))
+            rec["pareto"] += _flag(row.get("pareto"))
+            rec["pareto_et"] += _flag(row.get("pareto_et"))
             rec["n"] = rec["n"] if rec["n"] is not None else row.get("n")
             if row.get("bound_source"):
                 rec["bound_source"].add(row["bound_source"])

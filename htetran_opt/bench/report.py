@@ -98,7 +98,8 @@ def markdown(rows: list[dict], *, title: str, header: Sequence[str] = ()) -> str
                          if r["map"] in map_maps)
         lines += _map_notes(rows, map_maps, has_energy)
         for m in map_maps:
-            lines += _map_tables(m, [r for r in recs if r["map"] == m], has_energy)
+            ns = sorted({int(r["n"]) for r in rows if r["map"] == m and _num(r.get("n"))})
+            lines += _map_tables(m, [r for r in recs if r["map"] == m], has_energy, ns)
     if tsp_maps:
         recs = aggregate([r for r in rows if r["map"] in tsp_maps], TSP_KEYS)
         lines += _tsp_table(tsp_maps, recs)
@@ -145,12 +146,12 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
     return out
 
 
-def _map_tables(m, recs, has_energy) -> list[str]:
-    n = next((r["n"] for r in recs if r["n"] is not None), None)
+def _map_tables(m, recs, has_energy, ns=()) -> list[str]:
+    n = (f"{ns[0]}" if len(ns) == 1 else f"{ns[0]}–{ns[-1]}") if ns else None
     unc = next((r["uncovered_share"] for r in recs if r["uncovered_share"] is not None), None)
     head = f"## {m}" + (f" ({n} tiles" if n is not None else "")
     if unc is not None and unc[0] > 0:
-        head += f", {100 * unc[0]:.1f} % of the free area uncovered"
+        head += f", {100 * unc[0]:.1f} % of the free area uncovered on average"
     head += ")" if n is not None else ""
     out = [head, "", "Table 3 layout — cost weight and running time", "",
            "| approach | 2-D distance (m) | total cost weight (kg·m) | translation / "
