@@ -153,6 +153,9 @@ def plan_on_tiling(tiling, robot, config: Config, seed: int, *, solver: str | No
     proxy = _SolversProxy(config.options_dict if solver is None else {}, capture)
     with _on_tiling(tiling, proxy):
         result = plan(tiling.workspace, robot, **kw)
+    if result.tiling is not tiling:
+        raise RuntimeError("the pipeline no longer tiles through pipeline.tile: the shared "
+                           "tiling could not be used")
     if config.options and proxy.calls == 0 and solver is None and any(
             t.result is not None for t in result.tours):
         raise RuntimeError("the pipeline no longer solves through solvers.solve: solver "
