@@ -224,3 +224,24 @@ def test_bad_suites_exit_2_with_one_line(tmp_path, capsys, suite_text, args, mes
     assert len(err) == 1 and err[0].startswith("htetran-opt: error:"), err
     assert message in err[0]
     assert not (out / "pareto.csv").exists()
+
+
+def test_shipped_suite_files_parse():
+    from pathlib import Path
+
+    from htetran_opt.bench.suites import resolve_suite
+
+    root = Path(__file__).resolve().parent.parent / "benchmarks" / "suites"
+    ex = resolve_suite(str(root / "example.toml"))
+    assert ex.name == "example" and ex.kind == "maps"
+    # group 1: 3 maps × 5 solvers × 2 seeds; group 2: testbed × 3 solvers × 1 seed
+    assert len(ex.runs) == 3 * 5 * 2 + 3
+    lkh = next(r for r in ex.runs if r.config.solver == "lkh")
+    assert lkh.config.options_dict == {"runs": 2} and lkh.config.time_limit == 20.0
+    aco = next(r for r in ex.runs if r.config.solver == "aco")
+    assert aco.config.options_dict == {"iterations": 50}
+    gen = [r for r in ex.runs if r.map.source == "random_room:40"]
+    assert {r.workspace_seed for r in gen} == {0, 1}
+    assert {r.workspace_seed for r in ex.runs if r.map.source == "office_floor:60:7"} == {7}
+    tsp = resolve_suite(str(root / "tsplib.toml"))
+    assert tsp.kind == "tsplib" and len(tsp.maps) >= 5
