@@ -291,6 +291,9 @@ def bound_task(run: RunSpec, instance: dict) -> dict:
         regions = [t.region for t in plan.tours if t.result is not None]
         out, methods = {}, set()
         for region, problem in zip(regions, problems, strict=True):
+            if not isinstance(problem, solvers.Problem):
+                raise RuntimeError(f"no lower bound for a {type(problem).__name__} "
+                                   f"({problem.n} tiles): solvers.bounds needs a dense matrix")
             value, method = lower_bound(problem, time_limit=run.config.bound_time_limit)
             out[int(region)] = float(value)
             methods.add(method)
