@@ -102,7 +102,22 @@ def _check_rounds(max_rounds) -> int | None:
 
 # --- Or-opt -----------------------------------------------------------------------------
 
+def _pair_where(cf: SparseClosedForm, src: np.ndarray, dst: np.ndarray,
+                need: np.ndarray) -> np.ndarray:
+    """Arc costs where ``need``, inf elsewhere (arrays broadcast to ``need``'s shape)."""
+    out = np.full(need.shape, np.inf)
+    if need.any():
+        out[need] = cf.pair(np.broadcast_to(src, need.shape)[need],
+                            np.broadcast_to(dst, need.shape)[need])
+    return out
+
+
 def _or_opt_moves(tour: _Tour, P: np.ndarray, segment_max: int, tol: float):
+    """The best improving Or-opt move of each active position (list of (delta, p, L, q)).
+
+    Arc costs are >= 0, so a move whose known part already gains nothing is dropped before
+    its other new arc is priced (the gain criterion): pruning, not approximation.
+    """
     cf, m, t, pos, f = tour.cf, tour.m, tour.t, tour.pos, tour.f
     moves = []
     for L in range(1, segment_max + 1):
@@ -113,21 +128,25 @@ def _or_opt_moves(tour: _Tour, P: np.ndarray, segment_max: int, tol: float):
         last = t[lastp]
         prevp = (P - 1) % m
         prev, after = t[prevp], t[(P + L) % m]
-        rem = f[prevp] + f[lastp] - cf.pair(prev, after)
+        rem = f[prevp] + f[lastp] - cf.pair(prev, after)  # what taking the segment out saves
+        bar = rem[:, None] - tol                           # a move must add less than this
         # A: after c, c in list(first): new arcs c -> first, last -> succ(c)
         ca = cf.nbr[first]
         qa = pos[ca]
-        add_a = (cf.pair(ca, np.broadcast_to(first[:, None], ca.shape))
-                 + cf.pair(np.broadcast_to(last[:, None], ca.shape), t[(qa + 1) % m]) - f[qa])
-        # B: before c, c in list(last): new arcs pred(c) -> first, last -> c
+        off_a = (qa - P[:, None]) % m
+        ok_a = (off_a >= L) & (off_a <= m - 2)
+        c_first = _pair_where(cf, ca, first[:, None], ok_a)
+        add_a = c_first - f[qa]
+        add_a = add_a + _pair_where(cf, last[:, None], t[(qa + 1) % m], ok_a & (add_a < bar))
+        # B: before c, c in list(last): new arcs pred(c) -> first, last -> c (a list arc)
         cb = cf.nbr[last]
         qb = (pos[cb] - 1) % m
-        add_b = (cf.pair(t[qb], np.broadcast_to(first[:, None], cb.shape))
-                 + cf.ncost[last] - f[qb])
+        off_b = (qb - P[:, None]) % m
+        add_b = cf.ncost[last] - f[qb]
+        ok_b = (off_b >= L) & (off_b <= m - 2) & (add_b < bar)
+        add_b = add_b + _pair_where(cf, t[qb], first[:, None], ok_b)
         q = np.hstack([qa, qb])
         delta = np.hstack([add_a, add_b]) - rem[:, None]
-        off = (q - P[:, None]) % m
-        delta[(off < L) | (off > m - 2)] = np.inf
         j = np.argmin(delta, axis=1)
         r = np.arange(P.size)
         val = delta[r, j]
@@ -183,6 +202,12 @@ def _seg_g(tour: _Tour, x: np.ndarray, L: np.ndarray) -> np.ndarray:
 
 
 def _two_opt_moves(tour: _Tour, P: np.ndarray, tol: float):
+    """The best improving 2-opt move of each active position (list of (delta, x, y)).
+
+    Move (x, y) reverses the segment of positions x+1 .. y (cyclic): arcs x and y go, arcs
+    t[x] -> t[y] and t[x+1] -> t[y+1] come, the L - 1 arcs inside turn around. Pruned by the
+    gain criterion like Or-opt: the second new arc is priced only while the move can gain.
+    """
     cf, m, t, pos, f = tour.cf, tour.m, tour.t, tour.pos, tour.f
     if m < 4 or P.size == 0:
         return []
@@ -191,26 +216,33 @@ def _two_opt_moves(tour: _Tour, P: np.ndarray, tol: float):
     c = cf.nbr[a]
     pa = np.broadcast_to(P[:, None], c.shape)
     pc = pos[c]
-    a_b = np.broadcast_to(a[:, None], c.shape)
-    sa, sc = t[(pa + 1) % m], t[(pc + 1) % m]
     pra, prc = (pa - 1) % m, (pc - 1) % m
-    ac = cf.ncost[a]                      # a -> c, a list arc (inf in empty slots)
-    ca = cf.pair(c, a_b)                  # c -> a
-    xs, ys, news = [], [], []
-    # leaving arcs: (pa, pc) gives a -> c, sa -> sc; (pc, pa) gives c -> a, sc -> sa
-    xs += [pa, pc]
-    ys += [pc, pa]
-    news += [ac + cf.pair(sa, sc), ca + cf.pair(sc, sa)]
-    # entering arcs: (pra, prc) gives pred a -> pred c, a -> c; (prc, pra) the mirror
-    xs += [pra, prc]
-    ys += [prc, pra]
-    news += [cf.pair(t[pra], t[prc]) + ac, cf.pair(t[prc], t[pra]) + ca]
+    # the four reversals joining a and c: (x, y) and the mirror (y, x), on the arcs leaving
+    # a and c (new arcs a -> c, sa -> sc, or c -> a, sc -> sa) and on the arcs entering them
+    # (new arcs pred a -> pred c, a -> c, or pred c -> pred a, c -> a)
+    xs = [pa, pc, pra, prc]
+    ys = [pc, pa, prc, pra]
+    base = []
+    for x, y in zip(xs, ys, strict=True):
+        L = (y - x) % m
+        ok = (L >= 2) & (L <= m - 1)  # L = m - 1 turns the whole tour around
+        g = _seg_g(tour, x, np.where(ok, L, 2))
+        base.append(np.where(ok, g - f[x] - f[y], np.inf))
+    bar = -tol
+    ac = cf.ncost[a]  # a -> c, a list arc (inf in empty slots)
+    ca = _pair_where(cf, c, a[:, None], (base[1] < bar) | (base[3] < bar))  # c -> a
+    known = [ac, ca, ac, ca]
+    other = [(t[(pa + 1) % m], t[(pc + 1) % m]), (t[(pc + 1) % m], t[(pa + 1) % m]),
+             (t[pra], t[prc]), (t[prc], t[pra])]
+    deltas = []
+    for i in range(4):
+        d = base[i] + known[i]
+        d = d + _pair_where(cf, other[i][0], other[i][1], d < bar)
+        deltas.append(d)
     x = np.hstack(xs)
     y = np.hstack(ys)
+    delta = np.hstack(deltas)
     L = (y - x) % m
-    delta = np.hstack(news) - f[x] - f[y]
-    ok = (L >= 2) & (L <= m - 1)  # L = m - 1 turns the whole tour around
-    delta = np.where(ok, delta + _seg_g(tour, x, np.where(ok, L, 2)), np.inf)
     # prefer the shorter segment among equal deltas (symmetric mirrors)
     score = delta + (L / m) * 1e-12 * float(f.max())
     j = np.argmin(score, axis=1)
