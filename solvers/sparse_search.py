@@ -134,7 +134,7 @@ def _or_opt_moves(tour: _Tour, P: np.ndarray, segment_max: int, tol: float):
         ca = cf.nbr[first]
         qa = pos[ca]
         off_a = (qa - P[:, None]) % m
-        ok_a = (off_a >= L) & (off_a <= m - 2)
+        ok_a = (off_a >= L) & (off_a <= m - 2) & (-f[qa] < bar)
         c_first = _pair_where(cf, ca, first[:, None], ok_a)
         add_a = c_first - f[qa]
         add_a = add_a + _pair_where(cf, last[:, None], t[(qa + 1) % m], ok_a & (add_a < bar))
