@@ -21,7 +21,7 @@ from .poses import alternatives, best_configs
 from .robot import Robot
 from .sparse_costs import sparse_problem
 from .tiling import Tiling, tile
-from .travel import polyline_length, route_moves, travel_lengths, waypoint_nodes
+from .travel import WedgeGraph, polyline_length, route_moves, travel_lengths, waypoint_nodes
 from .waypoints import Tiles, tiles_from_tiling
 from .workspace import Workspace
 
@@ -80,14 +80,15 @@ class Plan:
 
 
 def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: EnergyModel,
-                   closed: bool, name: str, travel: str = "geodesic"):
+                   closed: bool, name: str, travel: str = "geodesic", graph=None):
     """The region's solver problem and its travel lengths (None for straight travel).
 
     Regions above ``DENSE_MAX_TILES`` get a sparse problem (``sparse_costs``)."""
     sub = tiles.take(index)
     if len(index) > DENSE_MAX_TILES:
-        return sparse_problem(ws, sub, model, closed, name, travel=travel)
-    lengths = travel_lengths(ws, sub.xy, sub.blocks) if travel == "geodesic" else None
+        return sparse_problem(ws, sub, model, closed, name, travel=travel, graph=graph)
+    lengths = (travel_lengths(ws, sub.xy, sub.blocks, graph=graph) if travel == "geodesic"
+               else None)
     cost = model.matrix(sub, factor=None if lengths is None else lengths.factor)
     return solvers.Problem(cost, closed=closed, features=sub.features(), name=name), lengths
 
@@ -187,6 +188,7 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
         alt, owner, choice = alternatives(tiling)
         options = [np.flatnonzero(owner == t) for t in range(len(tiles))]
     tours, region_costs = [], []
+    graph = None
     regions = np.unique(tiling.region)
     sizes = {int(r): int((tiling.region == r).sum()) for r in regions}
     for r in sorted(sizes, key=lambda r: (-sizes[r], r)):
@@ -197,8 +199,10 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
             continue
         step(f"costs region {r} ({len(index)} tiles)")
         t1 = time.perf_counter()
+        if travel == "geodesic" and graph is None:
+            graph = WedgeGraph.build(ws)  # once per plan: every region shares it
         problem, lengths = region_problem(ws, tiles, index, model, closed,
-                                          f"{ws.name}/region{r}", travel)
+                                          f"{ws.name}/region{r}", travel, graph)
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
         step(f"tour region {r} with {solver}")
         t1 = time.perf_counter()

@@ -18,11 +18,11 @@ from .waypoints import Tiles
 
 
 def sparse_problem(ws, sub: Tiles, model: EnergyModel, closed: bool, name: str, *,
-                   travel: str = "geodesic", k: int = 16):
+                   travel: str = "geodesic", k: int = 16, graph=None):
     """(``solvers.SparseProblem``, travel or None) for the tiles ``sub`` of one region."""
     n = len(sub)
     if travel == "geodesic":
-        tr = sparse_travel(ws, sub.xy, sub.blocks, k=k)
+        tr = sparse_travel(ws, sub.xy, sub.blocks, k=k, graph=graph)
         nb, factor = tr.neighbours, tr.factor
     else:
         from scipy.spatial import cKDTree

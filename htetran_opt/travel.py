@@ -163,9 +163,11 @@ class WedgeGraph:
         d = dijkstra(self.graph, directed=False, indices=uniq, limit=limit)
         return d[inv][:, targets]
 
-    def path(self, source: int, target: int) -> np.ndarray:
-        """World polyline of the shortest wedge-graph path between two nodes."""
-        _, pred = dijkstra(self.graph, directed=False, indices=source, return_predecessors=True)
+    def path(self, source: int, target: int, limit: float = np.inf) -> np.ndarray:
+        """World polyline of the shortest wedge-graph path between two nodes (empty if there
+        is none within ``limit`` metres: searching a bounded disc first is much faster)."""
+        _, pred = dijkstra(self.graph, directed=False, indices=source, return_predecessors=True,
+                           limit=limit)
         if source != target and pred[target] < 0:
             return np.zeros((0, 2))
         nodes = [target]
@@ -228,9 +230,10 @@ def waypoint_nodes(ws: Workspace, graph: WedgeGraph, blocks: np.ndarray) -> np.n
 
 
 def travel_lengths(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int = 24,
-                   radius_m: float = 3.0, batch: int = 256) -> TravelLengths:
+                   radius_m: float = 3.0, batch: int = 256,
+                   graph: WedgeGraph | None = None) -> TravelLengths:
     n = len(xy)
-    graph = WedgeGraph.build(ws)
+    graph = WedgeGraph.build(ws) if graph is None else graph
     nodes = waypoint_nodes(ws, graph, blocks)
     straight = cdist(xy, xy)
     length = straight.copy()
@@ -264,7 +267,11 @@ def route_moves(ws: Workspace, xy: np.ndarray, travel: TravelLengths, moves: np.
         if ok:
             out.append(None)
             continue
-        poly = travel.graph.path(int(travel.nodes[i]), int(travel.nodes[j]))
+        s, t = int(travel.nodes[i]), int(travel.nodes[j])
+        straight = float(np.linalg.norm(xy[j] - xy[i]))
+        poly = travel.graph.path(s, t, limit=2.0 * straight + 2.0)
+        if len(poly) == 0:
+            poly = travel.graph.path(s, t)
         if len(poly) == 0:
             out.append(np.zeros((0, 2)))  # unreachable: the caller reports it
             continue
@@ -290,9 +297,10 @@ class SparseTravel:
 
 
 def sparse_travel(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int = 16,
-                  radius_m: float = 3.0, batch: int = 256) -> SparseTravel:
+                  radius_m: float = 3.0, batch: int = 256,
+                  graph: WedgeGraph | None = None) -> SparseTravel:
     n = len(xy)
-    graph = WedgeGraph.build(ws)
+    graph = WedgeGraph.build(ws) if graph is None else graph
     nodes = waypoint_nodes(ws, graph, blocks)
     kk = min(k, n - 1)
     _, near = cKDTree(xy).query(xy, k=kk + 1)

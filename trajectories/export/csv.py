@@ -11,6 +11,7 @@ from trajectories.errors import TrajectoryError
 from trajectories.sample import Samples
 
 MAGIC = "htetran-opt trajectory v1"
+_CHUNK_ROWS = 20_000
 COLUMNS: tuple[str, ...] = (
     ("t",)
     + DOF_NAMES
@@ -29,18 +30,22 @@ def write_csv(samples: Samples, path: Path, *, frame_id: str = "map") -> None:
     head = f"# {MAGIC}; frame_id={frame_id}; rate_hz={rate}; {_UNITS}\n"
     kinds = np.array(list(samples.phase_kinds) + [""], dtype=object)
     kind_col = kinds[np.where(samples.phase >= 0, samples.phase, len(kinds) - 1)]
-    num = np.column_stack([samples.t, samples.q, samples.qd, samples.qdd]).tolist()
-    # repr of a Python float is the shortest string that reads back to the same value
-    body = "".join(
-        ",".join(map(repr, row)) + f",{s},{p},{k}\n"
-        for row, s, p, k in zip(
-            num, samples.segment.tolist(), samples.phase.tolist(), kind_col, strict=True
-        )
-    )
     with open(path, "w", encoding="utf-8") as fh:
         fh.write(head)
         fh.write(",".join(COLUMNS) + "\n")
-        fh.write(body)
+        # in chunks: a 10,000-tile plan has millions of samples, and Python floats and
+        # strings for all of them at once take gigabytes
+        for lo in range(0, len(samples.t), _CHUNK_ROWS):
+            sl = slice(lo, lo + _CHUNK_ROWS)
+            num = np.column_stack(
+                [samples.t[sl], samples.q[sl], samples.qd[sl], samples.qdd[sl]]).tolist()
+            # repr of a Python float is the shortest string that reads back to the same value
+            fh.write("".join(
+                ",".join(map(repr, row)) + f",{s},{p},{k}\n"
+                for row, s, p, k in zip(
+                    num, samples.segment[sl].tolist(), samples.phase[sl].tolist(),
+                    kind_col[sl], strict=True)
+            ))
 
 
 def _meta(line: str, path: Path) -> dict[str, str]:
