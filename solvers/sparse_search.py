@@ -11,12 +11,18 @@ the tour is a local optimum of the candidate neighbourhood; if it finds moves th
 on. Every arc a move creates is priced with ``pair_cost`` and every tour arc is kept with its
 exact forward and backward cost, so deltas are exact for asymmetric costs; a batch whose
 realised gain is not positive is undone and the search stops, so the result is never worse
-than its start.
+than its start. Since arc costs are >= 0, a move's second new arc is priced only while the
+part already known can still gain (the gain criterion): this prunes, it never changes which
+move is chosen, and it roughly halves the ``pair_cost`` calls.
 
 Or-opt: a segment of 1..segment_max nodes starting at an active position moves, unreversed,
 next to a candidate: after c for c in the list of its first node (new arc c -> first), or
-before c for c in the list of its last node (new arc last -> c; a list arc). On an open path
-with a free start the dummy node (the path's cut) is also moved to the most expensive arc.
+before c for c in the list of its last node (new arc last -> c; a list arc). The arc c ->
+first of the first kind is not a list arc (lists are directed): the lists of first stand in
+for its predecessors, a good guess when costs are near-symmetric, and the move is priced
+exactly either way. On an open path with a free start every node also lists the dummy node
+(the path's cut: moves that end the path elsewhere or turn it around are in reach), and the
+dummy itself is also moved to the tour's most expensive arc.
 
 2-opt: for an active node a and each candidate c the four reversals that join a and c: the
 arcs leaving a and c replaced by a -> c and succ(a) -> succ(c) (or the mirror c -> a,
