@@ -299,3 +299,12 @@ def test_every_candidate_move_delta_is_exact_for_asymmetric_costs(moves, closed,
         assert sorted(trial.t) == list(range(cf.m))
         assert trial.cost == pytest.approx(cf.tour_cost(trial.t), rel=1e-12, abs=1e-12)
         assert trial.cost - tour.cost == pytest.approx(mv[0], rel=1e-9, abs=1e-9)
+
+
+def test_time_limit_stops_the_sparse_search_with_a_valid_order():
+    sp = points_problem(1500, 8, seed=13)
+    init = solve(sp, "nearest", starts=1).order
+    res = solve(sp, "oropt", init=init, time_limit=1e-6)
+    check_valid(sp, res)
+    assert res.status.value == "time_limit"
+    assert res.cost <= sp.cost_of(init) + 1e-9
