@@ -117,7 +117,7 @@ def main() -> int:
         fn = run_one if kind == "run" else savings
         print(json.dumps(fn(spec, args.seed, args.solver)))
         return 0
-    specs = args.sizes.split(",") + ([args.ros_map] if args.ros_map else [])
+    specs = [s for s in args.sizes.split(",") if s] + ([args.ros_map] if args.ros_map else [])
     saving_specs = [s for s in args.savings_sizes.split(",") if s] + (
         [args.ros_map] if args.ros_map else [])
     rows, saves = [], []
