@@ -131,7 +131,8 @@ register(SolverSpec(
     sparse_entry_point="solvers.sparse_construct:nearest",
     options=(Option("starts", None,
                     "start nodes tried; None: all while starts * n^2 <= 1e8, else as many as "
-                    "fit that budget (node 0 or the fixed start plus seeded random ones)"),),
+                    "fit that budget (node 0 or the fixed start plus seeded random ones); "
+                    "sparse: the budget is starts * n <= 1e5"),),
 ))
 register(SolverSpec(
     name="2opt",
