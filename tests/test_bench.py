@@ -94,6 +94,7 @@ def test_tiny_suite_csv(tiny):
         assert '"workers": 1' in r["effective_options"] or r["solver"] != "exact"
         assert float(r["time_limit_s"]) == 2.0
         assert r["tiling_seed"] == r["seed"] and r["profile"] == "paper"
+        assert r["tiling_capped"] == "false"
         terms = sum(float(r[k]) for k in ("cost_translation", "cost_transformation",
                                           "cost_orientation"))
         assert float(r["cost"]) == pytest.approx(terms)

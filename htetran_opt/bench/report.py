@@ -137,6 +137,13 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
         out += ["Each run tiles its map with its own seed (as `htetran-opt plan --seed`), so "
                 "the spreads include the tiling's; Pareto flags compare runs on the same "
                 "tiling.", ""]
+    capped = sorted({r["map"] for r in rows if r["map"] in maps
+                     and str(r.get("tiling_capped")).lower() == "true"})
+    if capped:
+        out += [f"**Tiling not reproducible for {', '.join(capped)}**: the tiling took longer "
+                "than CP-SAT's wall-clock cap (3 × tiling time limit + 10 s; a loaded machine), "
+                "so a rerun may tile differently (column `tiling_capped`); rerun with fewer "
+                "`--jobs` for reproducible tilings.", ""]
     if not has_energy:
         out += ["**Trajectory energy and time are missing**: `htetran_opt.motion` was not "
                 "available when this ran; they are left empty, not estimated.", ""]

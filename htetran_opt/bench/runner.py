@@ -45,12 +45,12 @@ COLUMNS = (
     "cost", "cost_translation", "cost_transformation", "cost_orientation",
     "energy_J", "energy_translation_J", "energy_transformation_J", "energy_orientation_J",
     "time_s", "path_length_m",
-    "compute_time_s", "tiling_time_s", "motion_time_s",
+    "compute_time_s", "tiling_time_s", "tiling_capped", "motion_time_s",
     "solver_status", "tour_cost", "lower_bound", "bound_source", "gap",
     "pareto", "pareto_et", "pareto_objectives", "plan_png",
 )
 #: Columns that depend on wall-clock measurements (they differ between repeats).
-TIMING_COLUMNS = ("compute_time_s", "tiling_time_s", "motion_time_s", "pareto")
+TIMING_COLUMNS = ("compute_time_s", "tiling_time_s", "tiling_capped", "motion_time_s", "pareto")
 
 
 def _err(exc: BaseException) -> str:
@@ -258,10 +258,27 @@ def instance_task(run: RunSpec) -> dict:
         ws = build_workspace(run.map.source, run.workspace_seed, robot.cell_size_m)
         tiling = tile(ws, run.config.tiling, time_limit=run.config.tiling_time_limit,
                       seed=run.tiling_seed)
+        wall = time.perf_counter() - t0
         return {"ok": True, "tiling": tiling, "hash": tiling_hash(tiling), "reference": None,
-                "tiling_time_s": time.perf_counter() - t0}
+                "tiling_time_s": wall,
+                "tiling_capped": tiling_capped(tiling, wall, run.config.tiling_time_limit)}
     except Exception as exc:  # noqa: BLE001 - recorded with the runs that needed it
         return {"ok": False, "error": _err(exc)}
+
+
+def _flag_in(stats) -> bool:
+    if isinstance(stats, dict):
+        return bool(stats.get("wall_capped")) or any(_flag_in(v) for v in stats.values())
+    if isinstance(stats, (list, tuple)):
+        return any(_flag_in(v) for v in stats)
+    return False
+
+
+def tiling_capped(tiling, wall_s: float, time_limit: float) -> bool:
+    """Whether the tiling may have been cut by a wall-clock cap instead of CP-SAT's
+    deterministic limit (then a rerun may tile differently): flagged in its stats, or it
+    took longer than the CP-SAT cap of ``3 * time_limit + 10`` s."""
+    return _flag_in(tiling.stats) or wall_s >= 0.98 * (3.0 * time_limit + 10.0)
 
 
 def bound_key(run: RunSpec, instance: dict) -> tuple:
@@ -397,6 +414,7 @@ def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
         "path_length_m": path_length(plan),
         "compute_time_s": float(sum(r.wall_time_s for r in results)),
         "tiling_time_s": instance.get("tiling_time_s"),
+        "tiling_capped": instance.get("tiling_capped"),
         "motion_time_s": motion_time,
         "solver_status": min(statuses, key=rank.get) if statuses else "optimal",
         "tour_cost": float(sum(r.cost for r in results)),
