@@ -114,6 +114,8 @@ def test_tiny_suite_csv(tiny):
     for r in ok:
         e = next(x for x in exact if x["seed"] == r["seed"])
         assert float(r["tour_cost"]) >= float(e["tour_cost"]) - 1e-9
+    for seed in {r["seed"] for r in ok}:  # one tiling per seed, toured by every solver
+        assert len({r["tiling_id"] for r in ok if r["seed"] == seed}) == 1
     # Pareto flags, recomputed independently per (map, seed)
     for seed in {r["seed"] for r in ok}:
         group = [r for r in ok if r["seed"] == seed]

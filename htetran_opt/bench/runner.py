@@ -41,7 +41,7 @@ COLUMNS = (
     "time_limit_s", "profile",
     "tiling", "tiling_time_limit_s", "tiling_seed", "travel", "closed", "robot", "motion",
     "status", "error",
-    "n", "regions", "uncovered_share",
+    "n", "regions", "uncovered_share", "tiling_id",
     "cost", "cost_translation", "cost_transformation", "cost_orientation",
     "energy_J", "energy_translation_J", "energy_transformation_J", "energy_orientation_J",
     "time_s", "path_length_m",
@@ -406,7 +406,7 @@ def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
     statuses = [r.status.value for r in results]
     rank = {"failed": 0, "time_limit": 1, "feasible": 2, "optimal": 3}
     out = {
-        "n": len(plan.tiles), "regions": len(plan.tours),
+        "n": len(plan.tiles), "regions": len(plan.tours), "tiling_id": instance.get("hash"),
         "uncovered_share": _uncovered_share(plan),
         "cost": plan.cost["total"], "cost_translation": plan.cost["translation"],
         "cost_transformation": plan.cost["transformation"],
