@@ -5,9 +5,12 @@ changes across neighbouring wedges of different tiles (the later tour pays an en
 every change of shape between neighbours), plus a small weight on heading changes.
 Coverage: at most one per wedge, maximise the covered wedges.
 
-Reproducibility: CP-SAT runs with ``interleave_search`` (deterministic with several workers)
-and stops on *deterministic* time (``time_limit`` is in CP-SAT's deterministic units, about
-a second each on these machines), so the same seed gives the same tiling whatever the load.
+Reproducibility: CP-SAT runs single-threaded by default (``workers=1``) and stops on
+*deterministic* time (``time_limit`` is in CP-SAT's deterministic units, about a second each
+on these machines), so the same seed gives the same tiling whatever the load. Several workers
+find better objectives (scenario2: 96 against 107 shape/heading changes) but even with
+``interleave_search`` they were seen to return a different tiling under load (OR-Tools
+9.15), so they are opt-in.
 A wall-clock cap of ``3 * time_limit + 10`` s guards against pathological models; a run cut by
 it is flagged in the stats (``wall_capped``) because it is no longer reproducible.
 """
@@ -40,7 +43,7 @@ def _neighbour_pairs(mask: np.ndarray, nx: int) -> tuple[np.ndarray, np.ndarray]
     return np.concatenate(a), np.concatenate(b)
 
 
-def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers: int = 2,
+def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers: int = 1,
                shape_weight: int = 4, heading_weight: int = 1,
                morphologies: tuple[str, ...] | None = None,
                cand: Candidates | None = None) -> Tiling:
@@ -92,7 +95,7 @@ def _b2_heading(cand: Candidates) -> np.ndarray:
 
 
 def cover_max_cpsat(ws: Workspace, *, allowed: np.ndarray | None = None,
-                    time_limit: float = 10.0, seed: int = 0, workers: int = 2,
+                    time_limit: float = 10.0, seed: int = 0, workers: int = 1,
                     hint: np.ndarray | None = None, cand: Candidates | None = None):
     """Maximum coverage of the free (and allowed) wedges; returns (chosen rows, info)."""
     from ortools.sat.python import cp_model
@@ -123,7 +126,7 @@ def _solve(model, x, time_limit, seed, workers):
     params.max_time_in_seconds = 3.0 * float(time_limit) + 10.0
     params.random_seed = int(seed)
     params.num_workers = int(workers)
-    params.interleave_search = True
+    params.interleave_search = int(workers) > 1
     t0 = time.perf_counter()
     status = solver.Solve(model)
     wall = time.perf_counter() - t0
