@@ -161,20 +161,28 @@ def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, .
 def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: str = "paper",
          tiling_method: str = "auto", seed: int = 0, time_limit: float | None = None,
          tiling_time_limit: float = 5.0, closed: bool = True, travel: str = "geodesic",
-         pose_choice: bool = False, progress=None) -> Plan:
+         pose_choice: bool = False, tiling: Tiling | None = None,
+         solver_options: dict | None = None, problem_hook=None, progress=None) -> Plan:
     """Plan complete coverage of ``ws``. ``progress(step: str)`` is called before each stage.
 
     ``travel``: ``geodesic`` prices and routes moves around obstacles (``travel`` module);
     ``straight`` uses straight-line moves as the paper does (moves may cross obstacles).
     ``pose_choice``: choose each tile's configuration together with the order (``poses``).
+    ``tiling``: tour this tiling of ``ws`` instead of tiling it (benchmarks share one tiling
+    between solvers). ``solver_options`` go to every ``solvers.solve`` call;
+    ``problem_hook(problem)`` sees each region's solver problem (e.g. to bound it).
     """
     if travel not in TRAVEL_MODES:
         raise HtetranError(f"unknown travel mode {travel!r} (expected one of {TRAVEL_MODES})")
     step = progress or (lambda s: None)
     timings = {}
     t0 = time.perf_counter()
-    step("tiling")
-    tiling = tile(ws, tiling_method, time_limit=tiling_time_limit, seed=seed)
+    if tiling is None:
+        step("tiling")
+        tiling = tile(ws, tiling_method, time_limit=tiling_time_limit, seed=seed)
+    elif tiling.workspace is not ws:
+        raise HtetranError("plan(): the given tiling belongs to another workspace")
+    solver_options = dict(solver_options or {})
     timings["tiling"] = time.perf_counter() - t0
     tiles = tiles_from_tiling(tiling)
     model = EnergyModel.build(robot, profile)
@@ -204,9 +212,12 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
         problem, lengths = region_problem(ws, tiles, index, model, closed,
                                           f"{ws.name}/region{r}", travel, graph)
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
+        if problem_hook is not None:
+            problem_hook(problem)
         step(f"tour region {r} with {solver}")
         t1 = time.perf_counter()
-        result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit)
+        result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
+                               **solver_options)
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
         t1 = time.perf_counter()
         tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed)

@@ -17,9 +17,7 @@ run, in suite order whatever order they finished in.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
-import inspect
 import io
 import math
 import re
@@ -98,69 +96,18 @@ def build_workspace(source: str, seed: int, cell_size_m: float):
     return load_map(source, cell_size_m)
 
 
-class _SolversProxy:
-    """Stands in for the ``solvers`` module inside the pipeline: adds the run's solver
-    options to ``solve`` and can record the problems it is given."""
-
-    def __init__(self, options: dict, capture: list | None = None) -> None:
-        self._options = options
-        self._capture = capture
-        self.calls = 0
-
-    def __getattr__(self, name: str):
-        return getattr(solvers, name)
-
-    def solve(self, problem, name, **kw):
-        self.calls += 1
-        if self._capture is not None:
-            self._capture.append(problem)
-        return solvers.solve(problem, name, **kw, **self._options)
-
-
-@contextlib.contextmanager
-def _on_tiling(tiling, proxy: _SolversProxy):
-    """Make the pipeline reuse ``tiling`` and solve through ``proxy`` (one process-local
-    patch of two module globals, restored on exit; the tasks run one per process)."""
-    from .. import pipeline
-
-    used = []
-
-    def tile(ws, *args, **kwargs):
-        used.append(ws)
-        return tiling
-
-    saved = pipeline.tile, pipeline.solvers
-    pipeline.tile, pipeline.solvers = tile, proxy
-    try:
-        yield used
-    finally:
-        pipeline.tile, pipeline.solvers = saved
-
-
 def plan_on_tiling(tiling, robot, config: Config, seed: int, *, solver: str | None = None,
                    capture: list | None = None):
-    """:func:`htetran_opt.pipeline.plan` with a given tiling and solver options."""
+    """:func:`htetran_opt.pipeline.plan` on a given tiling, with the suite's solver options;
+    each region's solver problem is appended to ``capture`` when given (for lower bounds)."""
     from ..pipeline import plan
 
-    params = inspect.signature(plan).parameters
-    kw: dict[str, Any] = {"solver": solver or config.solver, "profile": config.profile,
-                          "tiling_method": config.tiling, "seed": seed,
-                          "time_limit": config.time_limit,
-                          "tiling_time_limit": config.tiling_time_limit,
-                          "closed": config.closed}
-    if "travel" in params:
-        kw["travel"] = config.travel
-    proxy = _SolversProxy(config.options_dict if solver is None else {}, capture)
-    with _on_tiling(tiling, proxy):
-        result = plan(tiling.workspace, robot, **kw)
-    if result.tiling is not tiling:
-        raise RuntimeError("the pipeline no longer tiles through pipeline.tile: the shared "
-                           "tiling could not be used")
-    if config.options and proxy.calls == 0 and solver is None and any(
-            t.result is not None for t in result.tours):
-        raise RuntimeError("the pipeline no longer solves through solvers.solve: solver "
-                           "options cannot be passed")
-    return result
+    return plan(tiling.workspace, robot, solver=solver or config.solver,
+                profile=config.profile, tiling_method=config.tiling, seed=seed,
+                time_limit=config.time_limit, tiling_time_limit=config.tiling_time_limit,
+                closed=config.closed, travel=config.travel, tiling=tiling,
+                solver_options=config.options_dict if solver is None else {},
+                problem_hook=None if capture is None else capture.append)
 
 
 def tiling_hash(tiling) -> str:
