@@ -18,10 +18,8 @@ def _remove(path: Path) -> None:
         path.unlink(missing_ok=True)
 
 
-def write_all(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -> list[Path]:
-    """Run each ``writers[name](tmp_path)`` in a scratch folder inside ``out_dir``, then move
-    the results into place (files or folders, replacing earlier ones). If any writer or move
-    fails, ``out_dir`` is left exactly as it was."""
+def ensure_dir(out_dir: str | Path) -> Path:
+    """Create the output folder (and parents) or say in one line why it cannot be."""
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -29,6 +27,14 @@ def write_all(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -
         raise HtetranError(f"{out}: cannot create output folder ({exc.strerror})") from None
     if not out.is_dir():
         raise HtetranError(f"{out}: not a folder")
+    return out
+
+
+def write_all(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -> list[Path]:
+    """Run each ``writers[name](tmp_path)`` in a scratch folder inside ``out_dir``, then move
+    the results into place (files or folders, replacing earlier ones). If any writer or move
+    fails, ``out_dir`` is left exactly as it was."""
+    out = ensure_dir(out_dir)
     scratch = Path(tempfile.mkdtemp(prefix=".htetran-", dir=out))
     try:
         for name, write in writers.items():

@@ -24,12 +24,9 @@ MAX_INT_COST = 1e7
 _GUIDED = ("GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING", "TABU_SEARCH", "GENERIC_TABU_SEARCH")
 
 
-def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
-            first_solution: str = "PATH_CHEAPEST_ARC",
-            metaheuristic: str = "GUIDED_LOCAL_SEARCH",
-            solution_limit: int | None = None) -> Outcome:
-    """OR-Tools routing (one vehicle) on the closed-tour form of the problem."""
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+def _check_search_options(first_solution, metaheuristic, solution_limit, time_limit):
+    """Validate the routing search options; returns the strategy and metaheuristic enums."""
+    from ortools.constraint_solver import routing_enums_pb2
 
     fss = routing_enums_pb2.FirstSolutionStrategy.Value
     lsm = routing_enums_pb2.LocalSearchMetaheuristic.Value
@@ -46,6 +43,17 @@ def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
                           f"got {solution_limit!r}")
     if time_limit is None and solution_limit is None and metaheuristic in _GUIDED:
         raise OptionError("ortools: a metaheuristic needs a time_limit or solution_limit")
+    return fss, lsm
+
+
+def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
+            first_solution: str = "PATH_CHEAPEST_ARC",
+            metaheuristic: str = "GUIDED_LOCAL_SEARCH",
+            solution_limit: int | None = None) -> Outcome:
+    """OR-Tools routing (one vehicle) on the closed-tour form of the problem."""
+    from ortools.constraint_solver import pywrapcp
+
+    fss, lsm = _check_search_options(first_solution, metaheuristic, solution_limit, time_limit)
 
     cf = closed_form(problem)
     m = cf.m
@@ -107,23 +115,9 @@ def ortools_sparse(problem: SparseProblem, *, init=None, time_limit=None,
     benchmarks/results/sparse.md), so at that size it is a polish after ``nearest+2opt+oropt``
     with a time limit, not a replacement.
     """
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+    from ortools.constraint_solver import pywrapcp
 
-    fss = routing_enums_pb2.FirstSolutionStrategy.Value
-    lsm = routing_enums_pb2.LocalSearchMetaheuristic.Value
-    if first_solution not in fss.keys():
-        raise OptionError(f"first_solution: unknown strategy {first_solution!r}; known: "
-                          f"{', '.join(k for k in fss.keys() if k != 'UNSET')}")
-    if metaheuristic not in lsm.keys():
-        raise OptionError(f"metaheuristic: unknown {metaheuristic!r}; known: "
-                          f"{', '.join(k for k in lsm.keys() if k != 'UNSET')}")
-    if solution_limit is not None and (
-            isinstance(solution_limit, bool) or not isinstance(solution_limit, (int, np.integer))
-            or solution_limit < 1):
-        raise OptionError(f"solution_limit: expected a positive integer or None, "
-                          f"got {solution_limit!r}")
-    if time_limit is None and solution_limit is None and metaheuristic in _GUIDED:
-        raise OptionError("ortools: a metaheuristic needs a time_limit or solution_limit")
+    fss, lsm = _check_search_options(first_solution, metaheuristic, solution_limit, time_limit)
 
     note = ""
     if init is None:

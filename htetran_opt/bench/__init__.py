@@ -14,12 +14,10 @@ from __future__ import annotations
 import datetime as _dt
 import os
 import platform
-import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..errors import HtetranError
+from ..outdir import ensure_dir, write_all
 from .executors import make_executor
 from .pareto import flag_rows
 from .report import csv_text, markdown, pareto_png, plan_png_name
@@ -47,15 +45,9 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
               ray_address: str | None = None, plots: bool = True, plan_dpi: int = 80,
               progress: bool = True, command: str | None = None) -> list[dict]:
     """Run ``suite`` and write pareto.csv, pareto.md, pareto.png and plans/*.png into
-    ``out_dir`` (all at once at the end; an existing folder keeps its other files).
+    ``out_dir`` (all at once at the end, through outdir.write_all: earlier results of the same names, the plans/ folder included, are replaced only if everything was written).
     Returns the rows (one per run, :data:`COLUMNS`)."""
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise HtetranError(f"{out}: cannot create output folder ({exc.strerror})") from None
-    if not out.is_dir():
-        raise HtetranError(f"{out}: not a folder")
+    out = ensure_dir(out_dir)
     ex = make_executor(executor, jobs, ray_address)
     started = _dt.datetime.now(_dt.UTC)
     try:
@@ -82,25 +74,22 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
     files = {"pareto.csv": csv_text(rows).encode(),
              "pareto.md": markdown(rows, title=f"Benchmark: {suite.name}",
                                    header=header).encode()}
-    scratch = Path(tempfile.mkdtemp(prefix=".bench-", dir=out))
-    try:
-        for name, data in files.items():
-            (scratch / name).write_bytes(data)
-        if plots:
-            pareto_png(rows, scratch / "pareto.png")
-            for row in rows:
-                if row["run"] in pngs:
-                    p = scratch / row["plan_png"]
-                    p.parent.mkdir(parents=True, exist_ok=True)
-                    p.write_bytes(pngs[row["run"]])
-        for p in sorted(scratch.rglob("*")):
-            if p.is_file():
-                dest = out / p.relative_to(scratch)
-                dest.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(p, dest)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    writers = {name: (lambda p, data=data: p.write_bytes(data)) for name, data in files.items()}
+    if plots:
+        writers["pareto.png"] = lambda p: pareto_png(rows, p)
+        plan_rows = [row for row in rows if row["run"] in pngs]
+        if plan_rows:
+            writers["plans"] = lambda p: _write_plans(p, plan_rows, pngs)
+    write_all(out, writers)
     return rows
+
+
+def _write_plans(folder: Path, rows, pngs) -> None:
+    """The plan images, at ``plans/<map>__<solver>.png`` (``row["plan_png"]``)."""
+    for row in rows:
+        p = folder.parent / row["plan_png"]
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_bytes(pngs[row["run"]])
 
 
 def summary_lines(rows: Sequence[dict]) -> list[str]:
