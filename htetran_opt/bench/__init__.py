@@ -45,7 +45,9 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
               ray_address: str | None = None, plots: bool = True, plan_dpi: int = 80,
               progress: bool = True, command: str | None = None) -> list[dict]:
     """Run ``suite`` and write pareto.csv, pareto.md, pareto.png and plans/*.png into
-    ``out_dir`` (all at once at the end, through outdir.write_all: earlier results of the same names, the plans/ folder included, are replaced only if everything was written).
+    ``out_dir`` (all at once at the end, through
+    ``outdir.write_all``: earlier results of the same names, the plans/ folder included, are
+    replaced only if everything was written).
     Returns the rows (one per run, :data:`COLUMNS`)."""
     out = ensure_dir(out_dir)
     ex = make_executor(executor, jobs, ray_address)
