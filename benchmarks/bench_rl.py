@@ -69,14 +69,24 @@ def run_one(p: Problem, solver: str, limit, opts) -> dict:
     return {"cost": r.cost, "time_s": r.wall_time_s, "optimal": r.status is Status.OPTIMAL}
 
 
-def baselines(sizes, cache: dict, model, exact_max: int, exact_limit: float) -> None:
+def baselines(sizes, cache: dict, model, exact_max: int, exact_limit: float,
+              exact_workers: int):
+    exact_opts = {"workers": exact_workers}
     for n, count in sizes:
         rows = cache.setdefault(str(n), [])
+        if n <= exact_max:  # rows cached before exact was run at this size
+            for i, row in enumerate(rows[:count]):
+                if "exact" not in row:
+                    row["exact"] = run_one(instance(n, i, model), "exact", exact_limit,
+                                           exact_opts)
+                    print(f"n={n} #{i}: exact {row['exact']['cost']:.2f} "
+                          f"(optimal {row['exact']['optimal']})", file=sys.stderr, flush=True)
+                    yield
         for i in range(len(rows), count):
             p = instance(n, i, model)
             row = {}
             if n <= exact_max:
-                row["exact"] = run_one(p, "exact", exact_limit, {})
+                row["exact"] = run_one(p, "exact", exact_limit, exact_opts)
             for label, solver, limit, opts in BASELINES:
                 row[label] = run_one(p, solver, limit, opts)
             rows.append(row)
@@ -139,13 +149,15 @@ def main(argv=None) -> int:
     ap.add_argument("--weights", default=None, help="rl-ppo checkpoint (default: shipped)")
     ap.add_argument("--exact-max", type=int, default=50, help="largest n given to exact")
     ap.add_argument("--exact-limit", type=float, default=60.0, help="exact time limit [s]")
+    ap.add_argument("--exact-workers", type=int, default=2, help="exact's CP-SAT workers")
     args = ap.parse_args(argv)
     sizes = [tuple(int(v) for v in s.split(":")) for s in args.sizes.split(",")]
     model = EnergyModel.build(load_robot(), "paper")
     cache_path = Path(args.cache)
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
     t0 = time.perf_counter()
-    for _ in baselines(sizes, cache, model, args.exact_max, args.exact_limit):
+    for _ in baselines(sizes, cache, model, args.exact_max, args.exact_limit,
+                       args.exact_workers):
         cache_path.parent.mkdir(parents=True, exist_ok=True)
         cache_path.write_text(json.dumps(cache))
     if args.part == "baselines":
