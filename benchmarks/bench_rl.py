@@ -128,7 +128,7 @@ def table(sizes, cache, rl) -> list[str]:
         lines += [f"### {n} tiles, {count} instances; gap to the {ref_note}", "",
                   "| method | mean gap % | worst gap % | mean cost vs aco % | mean time s |",
                   "|---|---:|---:|---:|---:|"]
-        labels = list(merged[0])
+        labels = sorted(merged[0], key=lambda k: k != "exact")  # exact first, then as run
         for label in labels:
             c = np.array([m[label]["cost"] for m in merged])
             t = np.array([m[label]["time_s"] for m in merged])

@@ -275,8 +275,8 @@ register(SolverSpec(
     entry_point="solvers.rl.infer:rl_ppo",
     description="the paper's RL-PPO pointer network (LSTM encoder/decoder, glimpse, pointer); "
                 "the message gives the policy's own cost, '+oropt' polishes it",
-    scaling="recurrent over the nodes, any n; time ~ rollouts x n^2; default decode "
-            "(4 x 17 tours): see benchmarks/results/rl.md",
+    scaling="recurrent over the nodes, any n; time ~ rollouts x n^2; default decode (4 x 17 "
+            "tours, 1 thread): n = 50 ~0.2 s, n = 100 ~0.5 s (benchmarks/results/rl.md)",
     needs_coords=True,
     requires="torch",
     extra="rl",
