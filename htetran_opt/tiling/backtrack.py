@@ -2,7 +2,8 @@
 
 Precomputed placements; branch on the most constrained open wedge; try only those of its
 placements that leave every other open wedge at least one placement (the prune: a branch
-dies as soon as some open wedge has none left). Regions are solved independently, smallest first.
+dies as soon as some open wedge has none left), and drop a placement that cuts off a small
+pocket of open wedges whose count is not a multiple of 4. Regions are solved independently, smallest first.
 """
 
 from __future__ import annotations
@@ -20,6 +21,11 @@ from .model import Candidates, Tiling, candidates, from_choice
 def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float | None = None,
                    cand: Candidates | None = None) -> Tiling:
     cand = candidates(ws) if cand is None else cand
+    # placements with the same footprint (a square's 4 rotations, a parallelogram's 2) are
+    # the same choice for an exact cover: branch on one of them only
+    _, first = np.unique(np.sort(cand.wedges, axis=1), axis=0, return_index=True)
+    cand = cand.subset(np.sort(first))
+    neighbours = wedge_neighbours(ws.free.shape)
     labels, k = ws.regions()
     flat_labels = labels.ravel()
     sizes = np.bincount(flat_labels, minlength=k + 1)[1:]
@@ -35,7 +41,7 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
             )
         rows = np.flatnonzero(flat_labels[cand.wedges[:, 0]] == region)
         sub, steps = _solve_region(cand.wedges[rows], ws.free.size, flat_labels == region,
-                                   max_steps - steps_total, time_limit, t0)
+                                   max_steps - steps_total, time_limit, t0, neighbours)
         steps_total += steps
         if sub is None:
             raise TilingError(
@@ -47,7 +53,22 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
                        {"steps": steps_total, "wall_time_s": time.perf_counter() - t0})
 
 
-def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0):
+def wedge_neighbours(shape) -> np.ndarray:
+    """(ny*nx*4, 3) wedge ids of the three edge neighbours of every wedge (-1 off the map)."""
+    ny, nx, _ = shape
+    cy, cx, d = np.meshgrid(np.arange(ny), np.arange(nx), np.arange(4), indexing="ij")
+    wid = (cy * nx + cx) * 4
+    inside = [wid + (d + 1) % 4, wid + (d + 3) % 4]
+    # across the cell edge: S -> N of the cell below, E -> W of the right cell, ...
+    dx = np.array([0, 1, 0, -1])[d]
+    dy = np.array([-1, 0, 1, 0])[d]
+    ox, oy = cx + dx, cy + dy
+    ok = (ox >= 0) & (ox < nx) & (oy >= 0) & (oy < ny)
+    across = np.where(ok, (oy * nx + ox) * 4 + (d + 2) % 4, -1)
+    return np.stack(inside + [across], axis=-1).reshape(-1, 3)
+
+
+def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0, neighbours):
     """Depth-first search; returns (chosen local rows or None, steps)."""
     state = CoverState(wedges, n_wedges, open_mask)
     stack: list[list] = []  # frames: [options, next index, token]
@@ -75,7 +96,9 @@ def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0):
                 frame[1] += 1
                 frame[2] = state.take(r)
                 steps += 1
-                break
+                if state.pockets_ok(neighbours, wedges[r]):
+                    break
+                continue  # a pocket of the wrong size: try the next option
             stack.pop()
             if not stack:
                 return None, steps

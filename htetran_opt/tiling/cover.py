@@ -62,6 +62,26 @@ class CoverState:
         np.add.at(self.count, self.rows[killed].ravel(), 1)
         self.open[covered] = True
 
+    def pockets_ok(self, neighbours: np.ndarray, around: np.ndarray, limit: int = 64) -> bool:
+        """False if taking the last placement cut off a pocket of open wedges whose size is
+        not a multiple of 4 (it can never be covered exactly). Pockets are searched from the
+        open neighbours of ``around`` up to ``limit`` wedges; larger ones are not judged."""
+        seen: set[int] = set()
+        for start in neighbours[around].ravel().tolist():
+            if start < 0 or start in seen or not self.open[start]:
+                continue
+            stack, pocket = [start], {start}
+            while stack and len(pocket) <= limit:
+                w = stack.pop()
+                for v in neighbours[w].tolist():
+                    if v >= 0 and v not in pocket and self.open[v]:
+                        pocket.add(v)
+                        stack.append(v)
+            seen |= pocket
+            if len(pocket) <= limit and len(pocket) % 4:
+                return False
+        return True
+
     def skip(self, w: int) -> None:
         """Leave wedge w uncovered for good (greedy coverage only)."""
         self.open[w] = False
