@@ -3,7 +3,8 @@
 Precomputed placements; branch on the most constrained open wedge; try only those of its
 placements that leave every other open wedge at least one placement (the prune: a branch
 dies as soon as some open wedge has none left), and drop a placement that cuts off a small
-pocket of open wedges whose count is not a multiple of 4. Regions are solved independently, smallest first.
+pocket of open wedges whose count is not a multiple of 4. Placements sharing a footprint
+are one choice. Regions are solved independently, smallest first.
 """
 
 from __future__ import annotations
