@@ -24,16 +24,7 @@ def nearest(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
     """
     c = problem.cost
     n = problem.n
-    if not problem.closed and problem.start is not None:
-        cands = np.array([problem.start])
-    else:
-        k = _n_starts(n, starts)
-        first = problem.start if problem.start is not None else 0
-        if k >= n:
-            cands = np.arange(n)
-        else:
-            others = np.delete(np.arange(n), first)
-            cands = np.concatenate([[first], rng.choice(others, size=k - 1, replace=False)])
+    cands = start_nodes(problem, _n_starts(n, starts), rng)
     paths, costs = nearest_paths(c, cands, closed=problem.closed)
     best = int(np.argmin(costs))
     order = paths[best]
@@ -42,6 +33,19 @@ def nearest(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
         order = np.roll(order, -int(np.flatnonzero(order == anchor)[0]))
     return Outcome(tuple(int(v) for v in order),
                    message=f"best of {len(cands)} start node(s)")
+
+
+def start_nodes(problem, k: int, rng: np.random.Generator) -> np.ndarray:
+    """The start nodes to try: only the fixed start of an open path; else node 0 (or the
+    fixed start) and k - 1 others drawn by ``rng`` (all nodes when k >= n)."""
+    n = problem.n
+    if not problem.closed and problem.start is not None:
+        return np.array([problem.start])
+    if k >= n:
+        return np.arange(n)
+    first = problem.start if problem.start is not None else 0
+    others = np.delete(np.arange(n), first)
+    return np.concatenate([[first], rng.choice(others, size=k - 1, replace=False)])
 
 
 def _n_starts(n: int, starts: int | None) -> int:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .construct import start_nodes
 from .errors import OptionError
 from .result import Outcome
 from .sparse import SparseProblem
@@ -34,16 +35,7 @@ def nearest(problem: SparseProblem, *, init=None, time_limit=None, rng: np.rando
     count is what fits ``starts * n <= 1e5`` (all nodes up to n = 316, 10 at n = 10,000).
     """
     n = problem.n
-    if not problem.closed and problem.start is not None:
-        cands = np.array([problem.start])
-    else:
-        k = _n_starts(n, starts)
-        first = problem.start if problem.start is not None else 0
-        if k >= n:
-            cands = np.arange(n)
-        else:
-            others = np.delete(np.arange(n), first)
-            cands = np.concatenate([[first], rng.choice(others, size=k - 1, replace=False)])
+    cands = start_nodes(problem, _n_starts(n, starts), rng)
     walker = _Walker(problem)
     best_order, best_cost, fallbacks = None, np.inf, 0
     for s in cands:
