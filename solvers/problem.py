@@ -10,6 +10,19 @@ import numpy as np
 from .errors import ProblemError
 
 
+def check_closed_start(closed, start, n: int) -> tuple[bool, int | None]:
+    """Validate a problem's ``closed`` flag and fixed ``start`` for ``n`` nodes."""
+    if not isinstance(closed, (bool, np.bool_)):
+        raise ProblemError(f"closed: expected True or False, got {closed!r}")
+    if start is not None:
+        if isinstance(start, (bool, np.bool_)) or not isinstance(start, (int, np.integer)):
+            raise ProblemError(f"start: expected an integer node index or None, got {start!r}")
+        if not 0 <= int(start) < n:
+            raise ProblemError(f"start: node {start} is out of range 0..{n - 1}")
+        start = int(start)
+    return bool(closed), start
+
+
 def tour_cost(cost: np.ndarray, order: Sequence[int], closed: bool = True) -> float:
     """Cost of visiting ``order`` under ``cost`` (arc ``i -> j`` costs ``cost[i, j]``).
 
@@ -72,17 +85,9 @@ class Problem:
         c.setflags(write=False)
         object.__setattr__(self, "cost", c)
 
-        if not isinstance(self.closed, (bool, np.bool_)):
-            raise ProblemError(f"closed: expected True or False, got {self.closed!r}")
-        object.__setattr__(self, "closed", bool(self.closed))
-
-        if self.start is not None:
-            s = self.start
-            if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)):
-                raise ProblemError(f"start: expected an integer node index or None, got {s!r}")
-            if not 0 <= int(s) < n:
-                raise ProblemError(f"start: node {s} is out of range 0..{n - 1}")
-            object.__setattr__(self, "start", int(s))
+        closed, start = check_closed_start(self.closed, self.start, n)
+        object.__setattr__(self, "closed", closed)
+        object.__setattr__(self, "start", start)
 
         if self.features is not None:
             try:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ProblemError
-from .problem import Problem
+from .problem import Problem, check_closed_start
 
 PairCost = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
@@ -114,18 +114,11 @@ class SparseProblem:
             raise ProblemError(f"pair_cost: expected a callable pair_cost(src, dst) -> costs, "
                                f"got {type(self.pair_cost).__name__}")
 
-        if not isinstance(self.closed, (bool, np.bool_)):
-            raise ProblemError(f"closed: expected True or False, got {self.closed!r}")
-        object.__setattr__(self, "closed", bool(self.closed))
+        closed, start = check_closed_start(self.closed, self.start, n)
+        object.__setattr__(self, "closed", closed)
+        object.__setattr__(self, "start", start)
         if not isinstance(self.name, str):
             raise ProblemError(f"name: expected a string, got {self.name!r}")
-        if self.start is not None:
-            s = self.start
-            if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)):
-                raise ProblemError(f"start: expected an integer node index or None, got {s!r}")
-            if not 0 <= int(s) < n:
-                raise ProblemError(f"start: node {s} is out of range 0..{n - 1}")
-            object.__setattr__(self, "start", int(s))
         if self.features is not None:
             f = _check_features(self.features, n)
             object.__setattr__(self, "features", f)
