@@ -156,11 +156,3 @@ def from_array(array, cell_size_m: float, *, origin=(0.0, 0.0), name: str = "<ar
     if arr.size and not np.isin(arr, (0, 1)).all():
         raise MapError(f"{name}: array values must be 0 or 1")
     return _require_free(Workspace(arr.astype(bool), cell_size_m, tuple(origin), name), name)
-
-
-def remove_small_pockets(ws: Workspace, min_wedges: int = 4) -> Workspace:
-    """Block free regions smaller than one tile (they can never be covered)."""
-    labels, _ = ws.regions()
-    sizes = np.bincount(labels.ravel())
-    small = (labels > 0) & (sizes[labels] < min_wedges)
-    return Workspace(ws.free & ~small, ws.cell_size_m, ws.origin, ws.name, ws.meta)
