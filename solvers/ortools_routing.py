@@ -24,6 +24,20 @@ MAX_INT_COST = 1e7
 _GUIDED = ("GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING", "TABU_SEARCH", "GENERIC_TABU_SEARCH")
 
 
+def _search_parameters(first_solution, metaheuristic, time_limit, solution_limit):
+    """Routing search parameters: strategy, metaheuristic and the two stopping limits."""
+    from ortools.constraint_solver import pywrapcp
+
+    params = pywrapcp.DefaultRoutingSearchParameters()
+    params.first_solution_strategy = first_solution
+    params.local_search_metaheuristic = metaheuristic
+    if time_limit is not None:
+        params.time_limit.FromMilliseconds(max(1, int(round(time_limit * 1000))))
+    if solution_limit is not None:
+        params.solution_limit = int(solution_limit)
+    return params
+
+
 def _check_search_options(first_solution, metaheuristic, solution_limit, time_limit):
     """Validate the routing search options; returns the strategy and metaheuristic enums."""
     from ortools.constraint_solver import routing_enums_pb2
@@ -62,13 +76,8 @@ def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
     routing = pywrapcp.RoutingModel(manager)
     callback = routing.RegisterTransitMatrix(sc.ints.tolist())
     routing.SetArcCostEvaluatorOfAllVehicles(callback)
-    params = pywrapcp.DefaultRoutingSearchParameters()
-    params.first_solution_strategy = fss.Value(first_solution)
-    params.local_search_metaheuristic = lsm.Value(metaheuristic)
-    if time_limit is not None:
-        params.time_limit.FromMilliseconds(max(1, int(round(time_limit * 1000))))
-    if solution_limit is not None:
-        params.solution_limit = int(solution_limit)
+    params = _search_parameters(fss.Value(first_solution), lsm.Value(metaheuristic),
+                                time_limit, solution_limit)
     if init is not None:
         t = cf.encode(init)
         t = np.roll(t, -int(np.flatnonzero(t == 0)[0]))
@@ -178,13 +187,8 @@ def ortools_sparse(problem: SparseProblem, *, init=None, time_limit=None,
             continue
         restricted += 1
         routing.NextVar(n2i[v]).SetValues([end if w == 0 else n2i[w] for w in succ.tolist()])
-    params = pywrapcp.DefaultRoutingSearchParameters()
-    params.first_solution_strategy = fss.Value(first_solution)
-    params.local_search_metaheuristic = lsm.Value(metaheuristic)
-    if time_limit is not None:
-        params.time_limit.FromMilliseconds(max(1, int(round(time_limit * 1000))))
-    if solution_limit is not None:
-        params.solution_limit = int(solution_limit)
+    params = _search_parameters(fss.Value(first_solution), lsm.Value(metaheuristic),
+                                time_limit, solution_limit)
     routing.CloseModelWithParameters(params)
     first = routing.ReadAssignmentFromRoutes([[n2i[int(v)] for v in t0[1:]]], True)
     solution = None if first is None else routing.SolveFromAssignmentWithParameters(
