@@ -15,13 +15,13 @@ import time
 
 import numpy as np
 
-from htetran_opt.energy import EnergyModel
 from htetran_opt.errors import TilingError
 from htetran_opt.instances import random_room
-from htetran_opt.robot import load_robot
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.robot import load_robot
 from htetran_opt.tiling import tile_backtrack, tile_coverage, tile_cpsat
-from htetran_opt.waypoints import tiles_from_tiling
-from htetran_opt.workspace import Workspace
+from htetran_opt.tiling.waypoints import tiles_from_tiling
 
 
 def timed(fn):

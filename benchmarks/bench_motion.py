@@ -22,9 +22,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import trajectories as tj  # noqa: E402
 from htetran_opt import load_map, load_robot, plan  # noqa: E402
+from htetran_opt.files.motion_doc import trajectory_section
 from htetran_opt.instances import office_floor  # noqa: E402
-from htetran_opt.motion import plan_motion, trajectory_section  # noqa: E402
-from htetran_opt.pipeline import DEFAULT_SOLVER  # noqa: E402
+from htetran_opt.motion import plan_motion  # noqa: E402
+from htetran_opt.planning.pipeline import DEFAULT_SOLVER  # noqa: E402
 
 MAPS = ("scenario1", "scenario2", "testbed")
 

@@ -35,9 +35,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from htetran_opt.energy import EnergyModel  # noqa: E402
 from htetran_opt.instances import random_tileset  # noqa: E402
-from htetran_opt.robot import load_robot  # noqa: E402
+from htetran_opt.model.energy import EnergyModel  # noqa: E402
+from htetran_opt.model.robot import load_robot  # noqa: E402
 from solvers import Problem, Status, solve  # noqa: E402
 
 BASELINES = [  # (label, solver, time limit, options)

@@ -30,9 +30,9 @@ def run_one(spec: str, seed: int, solver: str) -> dict:
 
     from htetran_opt.instances import office_floor
     from htetran_opt.maps import load_map
+    from htetran_opt.model.robot import load_robot
     from htetran_opt.motion import plan_motion
-    from htetran_opt.pipeline import plan
-    from htetran_opt.robot import load_robot
+    from htetran_opt.planning.pipeline import plan
 
     robot = load_robot()
     t0 = time.perf_counter()
@@ -67,12 +67,12 @@ def run_one(spec: str, seed: int, solver: str) -> dict:
 
 def savings(spec: str, seed: int, solver: str) -> dict:
     """Straight-line planning priced as driven vs geodesic planning; fixed vs chosen poses."""
-    from htetran_opt.energy import EnergyModel
     from htetran_opt.instances import office_floor
     from htetran_opt.maps import load_map
-    from htetran_opt.pipeline import _region_tour, plan
-    from htetran_opt.robot import load_robot
-    from htetran_opt.travel import travel_lengths
+    from htetran_opt.model.energy import EnergyModel
+    from htetran_opt.model.robot import load_robot
+    from htetran_opt.planning.pipeline import _region_tour, plan
+    from htetran_opt.planning.travel import travel_lengths
 
     robot = load_robot()
     ws = (office_floor(seed, int(spec), robot.cell_size_m) if spec.isdigit()

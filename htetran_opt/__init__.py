@@ -12,15 +12,15 @@ The public API: read a map, tile it, price moves, order the tiles, plan a trajec
 
 __version__ = "0.1.0"
 
-from .energy import EnergyModel
-from .errors import HtetranError, MapError, PlanFileError, RobotConfigError, TilingError
-from .lattice import MORPHOLOGIES, Placement
-from .maps import DEFAULT_MAPS, load_map
-from .pipeline import Plan, plan
-from .robot import Robot, load_robot
-from .tiling import Tiling, check_tiling, tile
-from .waypoints import Tiles, tiles_from_tiling
-from .workspace import Workspace, from_array, from_text
+from htetran_opt.errors import HtetranError, MapError, PlanFileError, RobotConfigError, TilingError
+from htetran_opt.maps.builtin import DEFAULT_MAPS, load_map
+from htetran_opt.maps.workspace import Workspace, from_array, from_text
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.lattice import MORPHOLOGIES, Placement
+from htetran_opt.model.robot import Robot, load_robot
+from htetran_opt.planning.pipeline import Plan, plan
+from htetran_opt.tiling import Tiling, check_tiling, tile
+from htetran_opt.tiling.waypoints import Tiles, tiles_from_tiling
 
 __all__ = [
     "DEFAULT_MAPS", "EnergyModel", "HtetranError", "MORPHOLOGIES", "MapError", "Placement",

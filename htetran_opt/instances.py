@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from .tiling import tile_coverage
-from .waypoints import Tiles, tiles_from_tiling
-from .workspace import Workspace
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.tiling import tile_coverage
+from htetran_opt.tiling.waypoints import Tiles, tiles_from_tiling
 
 # blocked wedges of the four half cells (S, E, N, W), as in the text maps' L, J, F, 7
 _HALVES = np.array([[1, 0, 0, 1], [1, 1, 0, 0], [0, 0, 1, 1], [0, 1, 1, 0]], dtype=bool)

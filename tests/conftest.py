@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from htetran_opt.robot import load_robot
+from htetran_opt.model.robot import load_robot
 
 
 @pytest.fixture(scope="session")

@@ -161,9 +161,9 @@ def test_ray_matches_local_pool(tiny):
 
 def test_plan_on_tiling_is_the_pipeline(robot, tmp_path):
     """The bench's shared-tiling plan equals the pipeline's own plan."""
-    from htetran_opt.pipeline import plan
+    from htetran_opt.maps.workspace import from_text
+    from htetran_opt.planning.pipeline import plan
     from htetran_opt.tiling import tile
-    from htetran_opt.workspace import from_text
 
     ws = from_text(ROOM, robot.cell_size_m, name="room")
     ref = plan(ws, robot, solver="nearest+oropt", seed=3, time_limit=2.0)

@@ -57,7 +57,7 @@ def test_user_errors_exit_2_without_traceback(tmp_path, args, message):
 
 def test_write_all_replaces_folders_and_leaves_nothing_on_failure(tmp_path):
     from htetran_opt.errors import HtetranError
-    from htetran_opt.outdir import write_all
+    from htetran_opt.files.outdir import write_all
 
     (tmp_path / "a.txt").write_text("old")
     (tmp_path / "bag").mkdir()

@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from htetran_opt.energy import EnergyModel, wrap_angle
-from htetran_opt.lattice import BASE_BLOCKS, MORPHOLOGIES, Placement, shape_class
-from htetran_opt.morphology import kinematic_swings, servo_angles_rad, transformation_table
-from htetran_opt.paper_tables import INCONSISTENT, LENGTH, THETA_PI
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.energy import EnergyModel, wrap_angle
+from htetran_opt.model.lattice import BASE_BLOCKS, MORPHOLOGIES, Placement, shape_class
+from htetran_opt.model.morphology import kinematic_swings, servo_angles_rad, transformation_table
+from htetran_opt.model.paper_tables import INCONSISTENT, LENGTH, THETA_PI
 from htetran_opt.tiling import Tiling
-from htetran_opt.waypoints import tiles_from_tiling
-from htetran_opt.workspace import Workspace
+from htetran_opt.tiling.waypoints import tiles_from_tiling
 
 SQ, TRI, RECT, CURVE, PARA = (MORPHOLOGIES.index(m) for m in
                               ("square", "triangle", "rectangle", "curve", "parallelogram"))

@@ -9,7 +9,7 @@ import pytest
 
 import trajectories as tj
 from htetran_opt.cli import main
-from htetran_opt.motion import motion_from_doc
+from htetran_opt.files.motion_doc import motion_from_doc
 
 SMALL = "F....7\n......\n..#...\nL....J\n"
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from htetran_opt.lattice import (
+from htetran_opt.model.lattice import (
     BASE_BLOCKS,
     CHIRAL,
     MORPHOLOGIES,

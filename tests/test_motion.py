@@ -7,13 +7,14 @@ import pytest
 
 import trajectories as tj
 from htetran_opt import motion as mo
-from htetran_opt.energy import wrap_angle
 from htetran_opt.errors import PlanFileError
-from htetran_opt.lattice import MORPHOLOGIES, Placement, vertex, wedge_centroid
-from htetran_opt.morphology import orientation_levers, servo_angles_rad, transformation_table
-from htetran_opt.pipeline import plan
-from htetran_opt.planfile import plan_to_dict
-from htetran_opt.workspace import Workspace, from_text
+from htetran_opt.files import motion_doc as md
+from htetran_opt.files.planfile import plan_to_dict
+from htetran_opt.maps.workspace import Workspace, from_text
+from htetran_opt.model.energy import wrap_angle
+from htetran_opt.model.lattice import MORPHOLOGIES, Placement, vertex, wedge_centroid
+from htetran_opt.model.morphology import orientation_levers, servo_angles_rad, transformation_table
+from htetran_opt.planning.pipeline import plan
 
 # DESIGN §3 table, degrees; as servo values of the default ranges (h1 in [90, 270]).
 TABLE_DEG = {
@@ -277,7 +278,7 @@ def test_accepted_blends_never_overlap_obstacles(robot):
 def test_blend_without_a_map_falls_back_for_every_segment(robot, room_plan):
     doc = plan_to_dict(room_plan, mo.plan_motion(room_plan))
     del doc["trajectory"]["free_mask_hex"]
-    m = mo.motion_from_doc(doc, robot, mode="blended")
+    m = md.motion_from_doc(doc, robot, mode="blended")
     recs = m.tours[0].records
     assert all(r["mode"] == "sequential" and "free-space mask" in r["fallback_reason"]
                for r in recs)
@@ -300,7 +301,7 @@ def test_report_split_sums_to_the_total_and_doc_round_trips(robot, room_plan, mo
     assert t["segments_blended"] + (mode == "blended") * t["segments_fallback"] == (
         t["segments_total"] if mode == "blended" else 0)
     # rebuilding from the document gives the same trajectory (blended uses the stored mask)
-    again = mo.motion_from_doc(doc, robot, mode=mode)
+    again = md.motion_from_doc(doc, robot, mode=mode)
     assert again.totals() == pytest.approx(motion.totals(), rel=1e-12)
     assert [r["mode"] for r in again.tours[0].records] == [s["mode"] for s in t["segments"]]
 
@@ -331,7 +332,7 @@ def test_routed_moves_pass_their_via_points(robot, room_plan):
     old = [v for v in doc["trajectory"]["vias"] if (v["from"], v["to"]) != (a, b)]
     before = motion.tours[0].n_segments - len(motion.vias.get((a, b), ()))
     doc["trajectory"]["vias"] = old + [{"from": a, "to": b, "points": via}]
-    routed = mo.motion_from_doc(doc, robot)
+    routed = md.motion_from_doc(doc, robot)
     (tour,) = routed.tours
     assert tour.n_segments == before + 2
     recs = tour.records[:3]
@@ -344,11 +345,11 @@ def test_routed_moves_pass_their_via_points(robot, room_plan):
         assert end.q[0, :2] == pytest.approx(p)
         assert end.q[0, 3:] == pytest.approx(q[b, 3:])  # the shape changes at the source
         assert np.abs(end.qd).max() < 1e-9
-    assert sorted(map(str, mo.trajectory_section(routed)["vias"])) == sorted(
+    assert sorted(map(str, md.trajectory_section(routed)["vias"])) == sorted(
         map(str, doc["trajectory"]["vias"]))
     doc["trajectory"]["vias"] = [{"from": a, "to": b, "points": [[0.1]]}]
     with pytest.raises(PlanFileError, match=r"trajectory.vias\[0\]"):
-        mo.motion_from_doc(doc, robot)
+        md.motion_from_doc(doc, robot)
 
 
 def test_single_tile_region_has_no_segments(robot):
@@ -362,11 +363,11 @@ def test_single_tile_region_has_no_segments(robot):
 def test_free_mask_hex_round_trip():
     rng = np.random.default_rng(3)
     free = rng.random((5, 7, 4)) < 0.6
-    rows = mo.free_mask_hex(free)
+    rows = md.free_mask_hex(free)
     assert len(rows) == 5 and all(len(r) == 7 for r in rows)
-    assert (mo._free_mask_from_hex(rows, 7, 5, "x") == free).all()
+    assert (md._free_mask_from_hex(rows, 7, 5, "x") == free).all()
     # wedge bits: S = 1, E = 2, N = 4, W = 8
     one = np.zeros((1, 1, 4), dtype=bool)
     one[0, 0, 2] = True
-    assert mo.free_mask_hex(one) == ["4"]
+    assert md.free_mask_hex(one) == ["4"]
     assert wedge_centroid((0, 0, 2)) == pytest.approx((0.5, 5 / 6))

@@ -1,7 +1,7 @@
 import pytest
 
 from htetran_opt.errors import RobotConfigError
-from htetran_opt.robot import load_robot
+from htetran_opt.model.robot import load_robot
 
 
 def test_empty_file_equals_defaults(tmp_path, robot):

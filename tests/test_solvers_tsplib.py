@@ -121,7 +121,7 @@ def test_tour_file_checks():
 def _cli(argv):
     import argparse
 
-    from htetran_opt import cli_tsp
+    from htetran_opt.cli import tsp as cli_tsp
 
     parser = argparse.ArgumentParser()
     cli_tsp.add_parser(parser.add_subparsers(dest="command"))

@@ -8,8 +8,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from htetran_opt.errors import TilingError
-from htetran_opt.lattice import MORPHOLOGIES, Placement
 from htetran_opt.maps import load_map
+from htetran_opt.maps.workspace import TEXT_CELLS, Workspace, from_text
+from htetran_opt.model.lattice import MORPHOLOGIES, Placement
 from htetran_opt.tiling import (
     candidates,
     check_tiling,
@@ -18,7 +19,6 @@ from htetran_opt.tiling import (
     tile_coverage,
     tile_cpsat,
 )
-from htetran_opt.workspace import TEXT_CELLS, Workspace, from_text
 
 CELL = 0.297
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from htetran_opt import load_robot, plan
-from htetran_opt.travel import points_clear, polyline_length, segments_clear, string_pull
-from htetran_opt.workspace import from_text
+from htetran_opt.maps.workspace import from_text
+from htetran_opt.planning.travel import points_clear, polyline_length, segments_clear, string_pull
 
 TWO_ROOMS = """\
 ....#.....
@@ -75,7 +75,7 @@ def test_reported_cost_uses_driven_lengths():
     robot = load_robot()
     ws = from_text(TWO_ROOMS, robot.cell_size_m)
     p = plan(ws, robot, tiling_method="cpsat")
-    from htetran_opt.energy import EnergyModel
+    from htetran_opt.model.energy import EnergyModel
 
     model = EnergyModel.build(robot, "paper")
     order = list(p.order)
@@ -116,8 +116,8 @@ def test_best_configs_matches_brute_force():
     import itertools
 
     from htetran_opt import load_map, tile
-    from htetran_opt.energy import EnergyModel
-    from htetran_opt.poses import alternatives, best_configs
+    from htetran_opt.model.energy import EnergyModel
+    from htetran_opt.planning.poses import alternatives, best_configs
 
     robot = load_robot()
     t = tile(load_map("scenario2", robot.cell_size_m), time_limit=1.0)
@@ -142,7 +142,7 @@ def test_best_configs_matches_brute_force():
 
 
 def test_sparse_regions_plan_valid_tours(monkeypatch):
-    import htetran_opt.pipeline as pipeline
+    import htetran_opt.planning.pipeline as pipeline
 
     robot = load_robot()
     ws = from_text(TWO_ROOMS, robot.cell_size_m)

@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 
 from htetran_opt.errors import MapError
 from htetran_opt.maps import DEFAULT_MAPS, load_map
-from htetran_opt.rosmap import _square_hits_wedge, read_ros_map, resample
-from htetran_opt.workspace import from_array, from_text, to_text
+from htetran_opt.maps.ros import _square_hits_wedge, read_ros_map, resample
+from htetran_opt.maps.workspace import from_array, from_text, to_text
 
 CELL = 0.3
 

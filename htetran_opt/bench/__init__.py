@@ -17,12 +17,12 @@ import platform
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..outdir import ensure_dir, write_all
-from .executors import make_executor
-from .pareto import flag_rows
-from .report import csv_text, markdown, pareto_png, plan_png_name
-from .runner import COLUMNS, TIMING_COLUMNS, run_suite
-from .suites import Suite, SuiteError, resolve_suite
+from htetran_opt.bench.executors import make_executor
+from htetran_opt.bench.pareto import flag_rows
+from htetran_opt.bench.report import csv_text, markdown, pareto_png, plan_png_name
+from htetran_opt.bench.runner import COLUMNS, TIMING_COLUMNS, run_suite
+from htetran_opt.bench.suites import Suite, SuiteError, resolve_suite
+from htetran_opt.files.outdir import ensure_dir, write_all
 
 __all__ = ["COLUMNS", "TIMING_COLUMNS", "Suite", "SuiteError", "machine_line", "resolve_suite",
            "run_bench"]

@@ -14,7 +14,7 @@ import multiprocessing
 import os
 from typing import Any
 
-from .suites import SuiteError
+from htetran_opt.bench.suites import SuiteError
 
 EXECUTORS = ("local", "ray")
 

@@ -9,8 +9,8 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from .pareto import _num, aggregate, pareto_mask
-from .runner import COLUMNS, safe_name
+from htetran_opt.bench.pareto import _num, aggregate, pareto_mask
+from htetran_opt.bench.runner import COLUMNS, safe_name
 
 MAP_KEYS = ("path_length_m", "cost", "cost_translation", "cost_transformation",
             "cost_orientation", "compute_time_s", "gap", "energy_J", "energy_translation_J",

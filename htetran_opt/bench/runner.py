@@ -8,8 +8,9 @@ record with its error), so any executor can run them:
   optimum, from an ``OPTIMA.txt``-like file or a ``*.opt.tour`` beside it);
 * :func:`bound_task` once per distinct instance without a known optimum: a lower bound from
   :func:`solvers.bounds.lower_bound` on exactly the region problems the pipeline builds;
-* :func:`run_task` per map × solver × seed: the pipeline's :func:`~htetran_opt.pipeline.plan`
-  on the shared tiling, the trajectory report of :mod:`htetran_opt.motion`, the plan.png bytes.
+* :func:`run_task` per map × solver × seed: the pipeline's
+  :func:`~htetran_opt.planning.pipeline.plan` on the shared tiling, the trajectory report of
+  :mod:`htetran_opt.motion`, the plan.png bytes.
 
 :func:`run_suite` drives them on an executor and returns one row (a dict, the CSV columns) per
 run, in suite order whatever order they finished in.
@@ -30,8 +31,7 @@ from typing import Any
 import numpy as np
 
 import solvers
-
-from .suites import GENERATORS, Config, RunSpec, Suite
+from htetran_opt.bench.suites import GENERATORS, Config, RunSpec, Suite
 
 #: CSV columns, in order (see the README, "Benchmarks").
 COLUMNS = (
@@ -64,7 +64,7 @@ def trajectory_metrics(plan, mode: str = "sequential") -> dict[str, float] | Non
     :mod:`htetran_opt.motion` (``plan_motion(plan).totals()``); None when that module is
     not available (the columns are then left empty, never estimated)."""
     try:
-        from ..motion import plan_motion
+        from htetran_opt.motion.assemble import plan_motion
     except ImportError:
         return None
     tot = plan_motion(plan, mode=mode).totals()
@@ -82,8 +82,8 @@ def trajectory_metrics(plan, mode: str = "sequential") -> dict[str, float] | Non
 
 def build_workspace(source: str, seed: int, cell_size_m: float):
     """The workspace of a map source (see :mod:`htetran_opt.bench.suites`)."""
-    from .. import instances
-    from ..maps import load_map
+    from htetran_opt import instances
+    from htetran_opt.maps.builtin import load_map
 
     parts = source.split(":")
     if parts[0] in GENERATORS and len(parts) in (2, 3):
@@ -98,9 +98,10 @@ def build_workspace(source: str, seed: int, cell_size_m: float):
 
 def plan_on_tiling(tiling, robot, config: Config, seed: int, *, solver: str | None = None,
                    capture: list | None = None):
-    """:func:`htetran_opt.pipeline.plan` on a given tiling, with the suite's solver options;
-    each region's solver problem is appended to ``capture`` when given (for lower bounds)."""
-    from ..pipeline import plan
+    """:func:`htetran_opt.planning.pipeline.plan` on a given tiling, with the suite's solver
+    options; each region's solver problem is appended to ``capture`` when given (for lower
+    bounds)."""
+    from htetran_opt.planning.pipeline import plan
 
     return plan(tiling.workspace, robot, solver=solver or config.solver,
                 profile=config.profile, tiling_method=config.tiling, seed=seed,
@@ -198,8 +199,8 @@ def instance_task(run: RunSpec) -> dict:
             ref = tsplib_reference(Path(run.map.source), inst.problem)
             return {"ok": True, "problem": inst.problem, "reference": ref,
                     "hash": run.map.source, "tiling_time_s": None}
-        from ..robot import load_robot
-        from ..tiling import tile
+        from htetran_opt.model.robot import load_robot
+        from htetran_opt.tiling import tile
 
         robot = load_robot(run.config.robot)
         ws = build_workspace(run.map.source, run.workspace_seed, robot.cell_size_m)
@@ -246,7 +247,7 @@ def bound_task(run: RunSpec, instance: dict) -> dict:
                                         time_limit=run.config.bound_time_limit)
             return {"ok": True, "regions": {0: value}, "method": method,
                     "time_s": time.perf_counter() - t0}
-        from ..robot import load_robot
+        from htetran_opt.model.robot import load_robot
 
         robot = load_robot(run.config.robot)
         problems: list = []
@@ -273,7 +274,7 @@ def _png_bytes(plan, dpi: int) -> bytes:
 
     from PIL import Image
 
-    from ..render import render_plan
+    from htetran_opt.files.render import render_plan
 
     with tempfile.TemporaryDirectory() as tmp:
         p = Path(tmp) / "plan.png"
@@ -338,7 +339,7 @@ def _tsplib_run(run: RunSpec, instance: dict) -> dict:
 
 
 def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
-    from ..robot import load_robot
+    from htetran_opt.model.robot import load_robot
 
     c = run.config
     robot = load_robot(c.robot)

@@ -24,9 +24,8 @@ from pathlib import Path
 from typing import Any
 
 import solvers
-
-from ..errors import HtetranError
-from ..maps import DEFAULT_MAPS
+from htetran_opt.errors import HtetranError
+from htetran_opt.maps.builtin import DEFAULT_MAPS
 
 PAPER_MAPS = ("scenario1", "scenario2", "testbed")
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).

@@ -12,13 +12,13 @@ import time
 
 import numpy as np
 
-from ..errors import TilingError
-from ..workspace import Workspace
-from .backtrack import tile_backtrack
-from .check import check_tiling
-from .coverage import tile_coverage
-from .cpsat import tile_cpsat
-from .model import Candidates, Tiling, candidates
+from htetran_opt.errors import TilingError
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.tiling.backtrack import tile_backtrack
+from htetran_opt.tiling.check import check_tiling
+from htetran_opt.tiling.coverage import tile_coverage
+from htetran_opt.tiling.cpsat import tile_cpsat
+from htetran_opt.tiling.model import Candidates, Tiling, candidates
 
 METHODS = ("auto", "backtrack", "cpsat", "coverage")
 

@@ -13,10 +13,10 @@ import time
 
 import numpy as np
 
-from ..errors import TilingError
-from ..workspace import Workspace
-from .cover import CoverState
-from .model import Candidates, Tiling, candidates, from_choice
+from htetran_opt.errors import TilingError
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.tiling.cover import CoverState
+from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 
 def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float | None = None,

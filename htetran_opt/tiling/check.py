@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import TilingError
-from ..lattice import MORPHOLOGIES, Placement
-from .model import Tiling
+from htetran_opt.errors import TilingError
+from htetran_opt.model.lattice import MORPHOLOGIES, Placement
+from htetran_opt.tiling.model import Tiling
 
 
 def check_tiling(tiling: Tiling) -> None:

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from ..workspace import Workspace
-from .cover import CoverState
-from .cpsat import cover_max_cpsat
-from .model import Candidates, Tiling, candidates, from_choice
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.tiling.cover import CoverState
+from htetran_opt.tiling.cpsat import cover_max_cpsat
+from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 
 def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray) -> list[int]:

@@ -21,10 +21,10 @@ import time
 
 import numpy as np
 
-from ..errors import TilingError
-from ..lattice import MORPHOLOGIES
-from ..workspace import Workspace
-from .model import Candidates, Tiling, candidates, from_choice
+from htetran_opt.errors import TilingError
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.lattice import MORPHOLOGIES
+from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 
 def _neighbour_pairs(mask: np.ndarray, nx: int) -> tuple[np.ndarray, np.ndarray]:

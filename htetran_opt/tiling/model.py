@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..lattice import MORPHOLOGIES, placement_table
-from ..workspace import Workspace
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.lattice import MORPHOLOGIES, placement_table
 
 
 @dataclass(frozen=True)

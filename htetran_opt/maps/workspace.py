@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import MapError
+from htetran_opt.errors import MapError
 
 # Text-map characters -> blocked wedges (S, E, N, W). The four half cells are cut along a
 # diagonal; the letter draws the blocked corner: L lower-left, J lower-right, F upper-left,

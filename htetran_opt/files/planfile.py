@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import PlanFileError
-from .lattice import MORPHOLOGIES
-from .pipeline import Plan
+from htetran_opt.errors import PlanFileError
+from htetran_opt.model.lattice import MORPHOLOGIES
+from htetran_opt.planning.pipeline import Plan
 
 SCHEMA = "htetran-opt/plan/1"
 
@@ -72,7 +72,7 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
         "timings_s": plan.timings_s,
     }
     if motion is not None:
-        from .motion import trajectory_section
+        from htetran_opt.files.motion_doc import trajectory_section
 
         doc["trajectory"] = trajectory_section(motion, plan.cost, free=ws.free,
                                                files=export_files, rate_hz=export_rate_hz)

@@ -12,8 +12,8 @@ import math
 import sys
 from pathlib import Path
 
-from .errors import HtetranError
-from .outdir import write_all
+from htetran_opt.errors import HtetranError
+from htetran_opt.files.outdir import write_all
 
 FORMATS = ("csv", "json", "rosbag")
 
@@ -63,8 +63,7 @@ def check_motion_args(args) -> None:
 def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
     """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
     import trajectories as tj
-
-    from .motion import export_names
+    from htetran_opt.motion.assemble import export_names
 
     cache: dict[int, object] = {}
 
@@ -121,9 +120,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from .motion import motion_from_doc, trajectory_section
-    from .planfile import read_plan
-    from .robot import load_robot
+    from htetran_opt.files.motion_doc import motion_from_doc, trajectory_section
+    from htetran_opt.files.planfile import read_plan
+    from htetran_opt.model.robot import load_robot
 
     progress = args.progress
     formats = parse_formats(args.format, "--format")

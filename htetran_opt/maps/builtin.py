@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MapError
-from .rosmap import read_ros_map
-from .workspace import Workspace, from_array, from_text
+from htetran_opt.errors import MapError
+from htetran_opt.maps.ros import read_ros_map
+from htetran_opt.maps.workspace import Workspace, from_array, from_text
 
 #: Built-in maps (package data): reconstructions of the paper's scenarios and testbed.
 DEFAULT_MAPS = {

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .lattice import MORPHOLOGIES, vertex
+from htetran_opt.model.lattice import MORPHOLOGIES, vertex
 
 COLOURS = {
     "square": "#4e79a7",

@@ -20,9 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .energy import EnergyModel
-from .tiling import Tiling, candidates
-from .waypoints import Tiles, tiles_from_tiling
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.tiling import Tiling, candidates
+from htetran_opt.tiling.waypoints import Tiles, tiles_from_tiling
 
 
 def alternatives(tiling: Tiling) -> tuple[Tiles, np.ndarray, np.ndarray]:

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .errors import MapError
-from .workspace import Workspace, _require_free
+from htetran_opt.errors import MapError
+from htetran_opt.maps.workspace import Workspace, _require_free
 
 # Overlaps thinner than this (cell units) are rounding, not area: pixel and cell edges that
 # coincide in exact arithmetic differ by ~1e-16 in floating point.

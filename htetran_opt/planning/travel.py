@@ -22,8 +22,8 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
 
-from .lattice import CENTROID_OFFSETS
-from .workspace import Workspace
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.lattice import CENTROID_OFFSETS
 
 _EDGE_EPS = 1e-7  # cell units: closer than this to a wedge boundary counts as on it
 

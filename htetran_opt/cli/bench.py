@@ -11,7 +11,7 @@ from __future__ import annotations
 import shlex
 import sys
 
-from .bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers, tiling_seed_value
+from htetran_opt.bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers, tiling_seed_value
 
 
 def add_parser(subparsers) -> None:
@@ -65,8 +65,8 @@ def _sizes(text: str | None) -> list[int] | None:
 
 def run(args) -> int:
     """Run the ``bench`` subcommand; 0 on success, 2 on a user error (one line on stderr)."""
-    from .bench import resolve_suite, run_bench, summary_lines
-    from .errors import HtetranError
+    from htetran_opt.bench import resolve_suite, run_bench, summary_lines
+    from htetran_opt.errors import HtetranError
 
     try:
         if args.jobs < 1:

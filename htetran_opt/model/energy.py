@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import HtetranError
-from .morphology import orientation_levers, transformation_table
-from .waypoints import Tiles
+from htetran_opt.errors import HtetranError
+from htetran_opt.model.morphology import orientation_levers, transformation_table
+from htetran_opt.tiling.waypoints import Tiles
 
 TERMS = ("translation", "transformation", "orientation")
 

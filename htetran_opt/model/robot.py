@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
 
-from .errors import RobotConfigError
+from htetran_opt.errors import RobotConfigError
 
 _SECTIONS = {
     "geometry": ("leg_m",),
@@ -142,7 +142,7 @@ def load_robot(path: str | Path | None = None) -> Robot:
 
 
 def _check_hinges_fit(where: str, robot: Robot) -> None:
-    from .morphology import HINGE_ANGLES_DEG
+    from htetran_opt.model.morphology import HINGE_ANGLES_DEG
 
     for shape, angles in HINGE_ANGLES_DEG.items():
         for i, angle in enumerate(angles):

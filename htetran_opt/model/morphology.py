@@ -10,8 +10,14 @@ import math
 
 import numpy as np
 
-from . import paper_tables
-from .lattice import BASE_BLOCKS, MORPHOLOGIES, hinge_angles_deg, vertex, wedge_centroid
+from htetran_opt.model import paper_tables
+from htetran_opt.model.lattice import (
+    BASE_BLOCKS,
+    MORPHOLOGIES,
+    hinge_angles_deg,
+    vertex,
+    wedge_centroid,
+)
 
 #: Hinge angles of each morphology (degrees, in [0, 360)), from its rotation-0 placement.
 HINGE_ANGLES_DEG = {m: hinge_angles_deg(BASE_BLOCKS[m]) for m in MORPHOLOGIES}
@@ -119,6 +125,6 @@ def orientation_levers(robot, profile: str) -> np.ndarray:
 
 def _check_profile(profile: str) -> None:
     if profile not in PROFILES:
-        from .errors import HtetranError
+        from htetran_opt.errors import HtetranError
 
         raise HtetranError(f"unknown energy profile {profile!r} (expected one of {PROFILES})")

@@ -14,16 +14,21 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 import solvers
-
-from .energy import EnergyModel
-from .errors import HtetranError
-from .poses import alternatives, best_configs
-from .robot import Robot
-from .sparse_costs import sparse_problem
-from .tiling import Tiling, tile
-from .travel import WedgeGraph, polyline_length, route_moves, travel_lengths, waypoint_nodes
-from .waypoints import Tiles, tiles_from_tiling
-from .workspace import Workspace
+from htetran_opt.errors import HtetranError
+from htetran_opt.maps.workspace import Workspace
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.robot import Robot
+from htetran_opt.planning.poses import alternatives, best_configs
+from htetran_opt.planning.sparse_costs import sparse_problem
+from htetran_opt.planning.travel import (
+    WedgeGraph,
+    polyline_length,
+    route_moves,
+    travel_lengths,
+    waypoint_nodes,
+)
+from htetran_opt.tiling import Tiling, tile
+from htetran_opt.tiling.waypoints import Tiles, tiles_from_tiling
 
 log = logging.getLogger(__name__)
 

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lattice import CENTROID_OFFSETS
-from .tiling import Tiling
+from htetran_opt.model.lattice import CENTROID_OFFSETS
+from htetran_opt.tiling import Tiling
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import HtetranError
+from htetran_opt.errors import HtetranError
 
 
 def _remove(path: Path) -> None:

@@ -53,8 +53,8 @@ class TilesetPool:
 
     def __init__(self, seed: int, n_max: int, size: int = 256, refresh: int = 2,
                  profile: str = "paper"):
-        from .energy import EnergyModel
-        from .robot import load_robot
+        from htetran_opt.model.energy import EnergyModel
+        from htetran_opt.model.robot import load_robot
 
         self.model = EnergyModel.build(load_robot(), profile)
         self.rng = np.random.default_rng([seed, 1])
@@ -63,7 +63,7 @@ class TilesetPool:
         self.pool = [self._make() for _ in range(max(1, size))]
 
     def _make(self):
-        from .instances import random_tileset
+        from htetran_opt.instances import random_tileset
 
         tiles = random_tileset(self.rng, self.n_pool)
         return tiles.features(), self.model.matrix(tiles)
@@ -87,11 +87,10 @@ class TilesetPool:
 
 def validation_set(n: int, size: int, profile: str = "paper"):
     """``size`` tilesets of ``n`` tiles (seeds VAL_SEED + i) and their nearest+oropt costs."""
+    from htetran_opt.instances import random_tileset
+    from htetran_opt.model.energy import EnergyModel
+    from htetran_opt.model.robot import load_robot
     from solvers.rl.train import Validation
-
-    from .energy import EnergyModel
-    from .instances import random_tileset
-    from .robot import load_robot
 
     model = EnergyModel.build(load_robot(), profile)
     feats, costs, ref = [], [], []

@@ -11,10 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 import solvers
-
-from .energy import EnergyModel
-from .travel import SparseTravel, sparse_travel
-from .waypoints import Tiles
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.planning.travel import SparseTravel, sparse_travel
+from htetran_opt.tiling.waypoints import Tiles
 
 
 def sparse_problem(ws, sub: Tiles, model: EnergyModel, closed: bool, name: str, *,

@@ -1,0 +1,16 @@
+"""``htetran-opt solvers``: the registered solvers and whether they can run here."""
+
+from __future__ import annotations
+
+import solvers
+
+
+def add_parser(sub) -> None:
+    sub.add_parser("solvers", help="list the registered solvers and whether they run here")
+
+
+def run(args) -> int:
+    for a in solvers.available():
+        note = "" if a.available else f" (missing: {a.missing})"
+        print(f"{a.name:12s} {'yes' if a.available else 'no '}  {a.spec.description}{note}")
+    return 0

@@ -1,0 +1,11 @@
+"""Maps: the workspace (free wedges of the lattice) and the readers that build it.
+
+Owns :class:`~htetran_opt.maps.workspace.Workspace` and its text / array forms
+(``workspace``), ROS ``map_server`` maps (``ros``) and the built-in maps with the one entry
+point :func:`load_map` (``builtin``). May import ``htetran_opt.errors`` and
+``htetran_opt.model.lattice`` only.
+"""
+
+from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
+
+__all__ = ["DEFAULT_MAP", "DEFAULT_MAPS", "load_map"]

@@ -1,0 +1,43 @@
+"""Motion: a plan's tours as timed trajectories of the base and the hinges.
+
+Modules: ``kinematics`` (robot -> limits, power model, poses, per-segment loads), ``footprint``
+(block triangles of a pose, the swept-footprint check), ``assemble`` (the trajectories of a plan
+and their report). May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``;
+plan.json is read and written in :mod:`htetran_opt.files`.
+"""
+
+from htetran_opt.motion.assemble import (
+    ENERGY_RATE_HZ,
+    MODES,
+    Motion,
+    TourMotion,
+    build_motion,
+    export_names,
+    plan_motion,
+    plan_vias,
+)
+from htetran_opt.motion.footprint import (
+    CONTACT_TOL_M,
+    Footprint,
+    Hit,
+    blend_hits,
+    block_vertices,
+    max_point_acceleration,
+    wedge_vertices,
+)
+from htetran_opt.motion.kinematics import (
+    heading_levers,
+    hinge_swings,
+    poses,
+    robot_limits,
+    robot_power_model,
+    segment_loads,
+    tile_poses,
+)
+
+__all__ = [
+    "CONTACT_TOL_M", "ENERGY_RATE_HZ", "MODES", "Footprint", "Hit", "Motion", "TourMotion",
+    "blend_hits", "block_vertices", "build_motion", "export_names", "heading_levers",
+    "hinge_swings", "max_point_acceleration", "plan_motion", "plan_vias", "poses",
+    "robot_limits", "robot_power_model", "segment_loads", "tile_poses", "wedge_vertices",
+]

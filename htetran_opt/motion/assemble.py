@@ -1,0 +1,199 @@
+"""From a plan to timed trajectories: one trajectory per region tour, and the plan-level report.
+
+A region tour becomes one trajectory of rest-to-rest segments (``trajectories`` package) through
+the 6-D poses of its tiles (:mod:`htetran_opt.motion.kinematics`), in tour order; a closed tour
+ends with the return segment to its first tile. Regions are not connected (the robot cannot
+drive from one to the next), so each region tour is its own trajectory starting at t = 0; the
+plan report sums them.
+
+Blended segments are accepted only if their swept footprint stays free
+(:mod:`htetran_opt.motion.footprint`); a rejected segment is planned sequentially and its
+record says where the footprint would hit. Sequential segments are not footprint-checked: the
+paper's three actions are taken as given. Their translations follow the plan's moves, which are
+routed around obstacles with the default geodesic travel (``htetran_opt.planning.travel``: the
+anchor's path never leaves free space).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import trajectories as tj
+from htetran_opt.errors import HtetranError
+from htetran_opt.model.robot import Robot
+from htetran_opt.motion.footprint import CONTACT_TOL_M, Footprint, blend_hits
+from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model, tile_poses
+
+MODES = ("sequential", "blended")
+#: Sample rate [Hz] of the power-model integration behind the report.
+ENERGY_RATE_HZ = 100.0
+
+
+@dataclass(frozen=True, eq=False)
+class TourMotion:
+    """The trajectory of one region tour and what went into it."""
+
+    region: int
+    tiles: tuple[int, ...]  # tile indices in visiting order (without the return)
+    closed: bool
+    trajectory: tj.Trajectory
+    loads: tuple[tj.Loads, ...]  # one per segment
+    report: tj.EnergyReport
+    records: tuple[dict, ...]  # one per segment (see README, plan.json trajectory.segments)
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.trajectory.segments)
+
+
+@dataclass(frozen=True, eq=False)
+class Motion:
+    """Trajectories of every region tour of a plan, with the plan-level report."""
+
+    mode: str
+    speed: float
+    method: str
+    limits: tj.Limits
+    power_model: tj.PowerModel
+    tours: tuple[TourMotion, ...]
+    footprint: Footprint | None = field(default=None, repr=False)
+    timings_s: dict = field(default_factory=dict)
+    vias: dict = field(default_factory=dict, repr=False)  # (from, to) -> (k, 2) points [m]
+
+    def totals(self) -> dict[str, float]:
+        keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
+                "idle_J", "rolling_J", "inertial_J", "copper_J")
+        return {k: float(sum(getattr(t.report, k) for t in self.tours)) for k in keys}
+
+    def samples(self, rate_hz: float = 100.0) -> list[tj.Samples]:
+        return [t.trajectory.sample(rate_hz) for t in self.tours]
+
+
+def export_names(motion: Motion, fmt: str) -> list[str]:
+    """File names of the exports in ``fmt``: ``trajectory.<ext>`` for the first (largest) region
+    tour, ``trajectory_region<R>.<ext>`` for every further region."""
+    ext = {"csv": "csv", "json": "json", "rosbag": "bag"}[fmt]
+    return [f"trajectory.{ext}" if i == 0 else f"trajectory_region{t.region}.{ext}"
+            for i, t in enumerate(motion.tours)]
+
+
+def _check_mode(mode: str) -> str:
+    if mode not in MODES:
+        raise HtetranError(f"unknown trajectory mode {mode!r} (expected one of {', '.join(MODES)})")
+    return mode
+
+
+def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, closed: bool = True,
+                 mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
+                 footprint: Footprint | None = None, no_footprint_reason: str | None = None,
+                 vias: dict | None = None, energy_rate_hz: float = ENERGY_RATE_HZ) -> Motion:
+    """Trajectories through the poses ``q`` (n, 6) of tiles with morphology indices ``morph``,
+    one per tour in ``tours`` (pairs (region, tile indices in order)).
+
+    ``vias`` maps a move ``(from tile, to tile)`` to the (k, 2) intermediate points [m] its
+    anchor passes (a route around obstacles): the move becomes k + 1 segments, the first
+    changing shape and heading, every via pose in the destination shape and heading.
+    In blended mode without a ``footprint`` every segment falls back to sequential with
+    ``no_footprint_reason``.
+    """
+    _check_mode(mode)
+    limits, power = robot_limits(robot), robot_power_model(robot)
+    table = _loads_table(robot)
+    out, timings = [], {"plan": 0.0, "blend_check": 0.0, "energy": 0.0}
+    for region, order in tours:
+        order = [int(i) for i in order]
+        stops = order + ([order[0]] if closed and len(order) > 1 else [])
+        rows, seg_loads, parts = [q[stops[0]]], [], []
+        for a, b in zip(stops[:-1], stops[1:], strict=True):
+            pts = np.asarray((vias or {}).get((a, b), np.zeros((0, 2))), dtype=float)
+            for p in pts.reshape(-1, 2):
+                via = q[b].copy()
+                via[:2] = p
+                rows.append(via)
+            rows.append(q[b])
+            n = len(pts.reshape(-1, 2)) + 1
+            seg_loads += [table[morph[a]][morph[b]]] * n
+            parts += [(a, b, j, n) for j in range(n)]
+        wp = np.array(rows)
+        loads = tuple(seg_loads)
+        n_seg = len(loads)
+        reasons: dict[int, str] = {}
+        allowed = [True] * n_seg
+        t0 = time.perf_counter()
+        if mode == "blended" and footprint is None:
+            why = no_footprint_reason or "no workspace map to check the swept footprint"
+            reasons = dict.fromkeys(range(n_seg), why)
+            allowed = [False] * n_seg
+        traj = tj.build_trajectory(wp, limits, mode=mode, blend_allowed=allowed, speed=speed,
+                                   method=method, loads=list(loads), power_model=power)
+        timings["plan"] += time.perf_counter() - t0
+        if mode == "blended" and footprint is not None and n_seg:
+            t0 = time.perf_counter()
+            hits = blend_hits(traj, footprint, robot.cell_size_m)
+            timings["blend_check"] += time.perf_counter() - t0
+            if hits:
+                for k, hit in hits.items():
+                    allowed[k] = False
+                    reasons[k] = hit.describe()
+                t0 = time.perf_counter()
+                # segments are rest to rest and planned independently: the others stay as checked
+                traj = tj.build_trajectory(wp, limits, mode=mode, blend_allowed=allowed,
+                                           speed=speed, method=method, loads=list(loads),
+                                           power_model=power)
+                timings["plan"] += time.perf_counter() - t0
+        t0 = time.perf_counter()
+        report = tj.energy(traj, list(loads), power, rate_hz=energy_rate_hz)
+        timings["energy"] += time.perf_counter() - t0
+        records = tuple(
+            {
+                "index": seg.index,
+                "from": parts[seg.index][0],
+                "to": parts[seg.index][1],
+                "part": parts[seg.index][2],
+                "parts": parts[seg.index][3],
+                "mode": seg.mode,
+                "fallback_reason": reasons.get(seg.index) if seg.mode != mode else None,
+                "t_start_s": seg.t_start,
+                "duration_s": seg.duration,
+                "min_duration_s": seg.min_duration,
+                "energy_J": float(report.segment_energy_J[seg.index]),
+            }
+            for seg in traj.segments
+        )
+        out.append(TourMotion(int(region), tuple(order), closed and len(order) > 1, traj, loads,
+                              report, records))
+    return Motion(mode, float(speed), method, limits, power, tuple(out), footprint, timings,
+                  dict(vias or {}))
+
+
+def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
+                tol_m: float = CONTACT_TOL_M) -> Motion:
+    """Trajectories of a :class:`htetran_opt.planning.pipeline.Plan`, one per region tour."""
+    fp = Footprint.from_workspace(plan.workspace, tol_m) if mode == "blended" else None
+    return build_motion(tile_poses(plan.tiles, plan.robot), plan.tiles.morph,
+                        [(t.region, t.order) for t in plan.tours], plan.robot, closed=plan.closed,
+                        mode=mode, speed=speed, method=method, footprint=fp,
+                        vias=plan_vias(plan))
+
+
+def plan_vias(plan) -> dict:
+    """Intermediate anchor points of the plan's routed moves (tours' ``moves`` with a
+    ``path`` polyline from the source to the destination waypoint), if the plan has any."""
+    out = {}
+    xy = plan.tiles.xy
+    for tour in plan.tours:
+        for move in getattr(tour, "moves", ()) or ():
+            path = getattr(move, "path", None)
+            if path is None:
+                continue
+            pts = np.asarray(path, dtype=float).reshape(-1, 2)
+            if len(pts) and np.allclose(pts[0], xy[move.src], atol=1e-9):
+                pts = pts[1:]
+            if len(pts) and np.allclose(pts[-1], xy[move.dst], atol=1e-9):
+                pts = pts[:-1]
+            if len(pts):
+                out[(int(move.src), int(move.dst))] = pts
+    return out

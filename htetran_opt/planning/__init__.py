@@ -1,0 +1,7 @@
+"""Planning: from tiles to ordered tours — travel around obstacles, costs, pose choice, the
+pipeline :func:`~htetran_opt.planning.pipeline.plan`.
+
+Modules: ``travel`` (wedge graph, routed moves), ``sparse_costs`` (candidate-list problems for
+large regions), ``poses`` (configuration choice), ``pipeline`` (map -> tiling -> costs -> tour).
+May import ``solvers``, ``htetran_opt.maps``, ``htetran_opt.model`` and ``htetran_opt.tiling``.
+"""
