@@ -21,6 +21,28 @@ WEDGE_NAMES = ("S", "E", "N", "W")
 
 #: (hinge, vertex on block i, vertex on block i+1) for hinges h1, h2, h3.
 HINGE_RULE = (("R", "R"), ("P", "Q"), ("P", "Q"))
+#: B2 (index 1) carries the battery and holds still while the robot changes shape.
+BASE_BLOCK = 1
+VERTEX_NAMES = ("R", "P", "Q")
+
+
+def _hinge_chain() -> tuple[tuple[tuple[int, str], ...], tuple[tuple[int, ...], ...]]:
+    """From the hinge rule: per hinge, the (block, vertex) it turns about with B2 held still
+    (the vertex on B2's side) and the blocks it swings (those on the far side)."""
+    pivots, swung = [], []
+    for h, (va, vb) in enumerate(HINGE_RULE):  # hinge h joins block h (va) to block h+1 (vb)
+        if h < BASE_BLOCK:
+            pivots.append((h + 1, vb))
+            swung.append(tuple(range(h + 1)))
+        else:
+            pivots.append((h, va))
+            swung.append(tuple(range(h + 1, 4)))
+    return tuple(pivots), tuple(swung)
+
+
+#: Per hinge h1..h3: the (block index, vertex name) it turns about with B2 still, and the
+#: block indices it swings (h1 = B2.R swings B1, h2 = B2.P swings B3 and B4, h3 = B3.P swings B4).
+HINGE_PIVOTS, SWUNG = _hinge_chain()
 
 MORPHOLOGIES = ("square", "triangle", "rectangle", "curve", "parallelogram")
 CHIRAL = {"curve", "parallelogram"}

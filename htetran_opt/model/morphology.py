@@ -12,8 +12,12 @@ import numpy as np
 
 from htetran_opt.model import paper_tables
 from htetran_opt.model.lattice import (
+    BASE_BLOCK,
     BASE_BLOCKS,
+    HINGE_PIVOTS,
     MORPHOLOGIES,
+    SWUNG,
+    VERTEX_NAMES,
     hinge_angles_deg,
     vertex,
     wedge_centroid,
@@ -22,8 +26,6 @@ from htetran_opt.model.lattice import (
 #: Hinge angles of each morphology (degrees, in [0, 360)), from its rotation-0 placement.
 HINGE_ANGLES_DEG = {m: hinge_angles_deg(BASE_BLOCKS[m]) for m in MORPHOLOGIES}
 
-#: Blocks each hinge swings when B2 is held still: h1 moves B1, h2 moves B3 and B4, h3 B4.
-SWUNG = ((0,), (2, 3), (3,))
 
 PROFILES = ("paper", "kinematic")
 
@@ -62,15 +64,15 @@ def kinematic_swings(robot, src: str, dst: str) -> tuple[list, np.ndarray]:
     i_src, i_dst = MORPHOLOGIES.index(src), MORPHOLOGIES.index(dst)
     verts = _block_vertices(src, robot.cell_size_m)
     swings = []
-    # hinge pivots: h1 = B2.R, h2 = B2.P, h3 = B3.P (vertex order R, P, Q)
-    pivots = ((1, 0), (1, 1), (2, 1))
+    pivots = tuple((b, VERTEX_NAMES.index(v)) for b, v in HINGE_PIVOTS)
     for h in range(3):
         delta = servo[i_dst, h] - servo[i_src, h]
         if abs(delta) < 1e-12:
             continue
         pivot = verts[pivots[h]].copy()
-        # h1 is measured from B1 to B2, so with B2 still B1 turns the opposite way.
-        turn = -delta if h == 0 else delta
+        # a hinge angle turns block h+1 relative to block h: with B2 still, a hinge whose
+        # swung blocks come before B2 (h1) turns them the opposite way.
+        turn = -delta if h < BASE_BLOCK else delta
         for b in SWUNG[h]:
             lever = float(np.linalg.norm(verts[b].mean(axis=0) - pivot))
             swings.append((b, abs(delta), lever))

@@ -24,14 +24,13 @@ import numpy as np
 
 import trajectories as tj
 from htetran_opt.errors import HtetranError
-from htetran_opt.model.lattice import vertex
+from htetran_opt.model.lattice import BASE_BLOCK, HINGE_RULE, VERTEX_NAMES, vertex
 
 #: Contact tolerance of the blend check [m]: overlaps up to this depth count as touching.
 CONTACT_TOL_M = 1e-3
 
 # Block frame offsets from the R vertex in cell units (an S wedge: R at the top).
-_P_OFF = np.array([-0.5, -0.5])
-_Q_OFF = np.array([0.5, -0.5])
+_VERT_OFF = {"R": np.zeros(2), "P": np.array([-0.5, -0.5]), "Q": np.array([0.5, -0.5])}
 _C_OFF = np.array([0.0, -1.0 / 3.0])
 #: (4, 3, 2) vertices R, P, Q of the wedges d = 0..3 of cell (0, 0), cell units.
 _WEDGE_VERTS = np.array([[vertex((0, 0, d), n) for n in "RPQ"] for d in range(4)], dtype=float)
@@ -44,21 +43,37 @@ def _rot(theta: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def block_vertices(q: np.ndarray, cell_m: float) -> np.ndarray:
-    """(k, 4, 3, 2) world vertices R, P, Q of B1..B4 for poses ``q`` (k, 6) [m, rad]."""
+    """(k, 4, 3, 2) world vertices R, P, Q of B1..B4 for poses ``q`` (k, 6) [m, rad].
+
+    B2 sits on the pose (its centroid at x, y, its frame turned by psi); every other block
+    hangs off its neighbour towards B2 at the vertices the hinge rule
+    (:data:`htetran_opt.model.lattice.HINGE_RULE`) joins, its frame turned by the hinge angle
+    (hinge h turns block h+1's frame relative to block h's).
+    """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     c, psi = q[:, :2], q[:, 2]
-    angles = (psi - q[:, 3], psi, psi + q[:, 4], psi + q[:, 4] + q[:, 5])
+    angles = [None] * 4
+    angles[BASE_BLOCK] = psi
+    for h in range(BASE_BLOCK - 1, -1, -1):  # blocks before B2, outwards
+        angles[h] = angles[h + 1] - q[:, 3 + h]
+    for h in range(BASE_BLOCK, 3):  # blocks after B2, outwards
+        angles[h + 1] = angles[h] + q[:, 3 + h]
     out = np.empty((len(q), 4, 3, 2))
 
-    def place(b: int, r: np.ndarray) -> None:
-        out[:, b, 0] = r
-        out[:, b, 1] = r + _rot(angles[b], _P_OFF * cell_m)
-        out[:, b, 2] = r + _rot(angles[b], _Q_OFF * cell_m)
+    def offset(b: int, name: str) -> np.ndarray:
+        return _rot(angles[b], _VERT_OFF[name] * cell_m)
 
-    place(1, c - _rot(psi, _C_OFF * cell_m))  # B2: its centroid is the pose point
-    place(0, out[:, 1, 0])  # h1: B1.R = B2.R
-    place(2, out[:, 1, 1] - _rot(angles[2], _Q_OFF * cell_m))  # h2: B3.Q = B2.P
-    place(3, out[:, 2, 1] - _rot(angles[3], _Q_OFF * cell_m))  # h3: B4.Q = B3.P
+    def place(b: int, r: np.ndarray) -> None:
+        for i, name in enumerate(VERTEX_NAMES):
+            out[:, b, i] = r + offset(b, name)
+
+    place(BASE_BLOCK, c - _rot(psi, _C_OFF * cell_m))  # B2: its centroid is the pose point
+    hinges = list(range(BASE_BLOCK - 1, -1, -1)) + list(range(BASE_BLOCK, 3))
+    for h in hinges:  # near block (towards B2) already placed; the far one hangs off it
+        near, far = (h + 1, h) if h < BASE_BLOCK else (h, h + 1)
+        v_near, v_far = HINGE_RULE[h][::-1] if h < BASE_BLOCK else HINGE_RULE[h]
+        joint = out[:, near, VERTEX_NAMES.index(v_near)]
+        place(far, joint - offset(far, v_far))
     return out
 
 
