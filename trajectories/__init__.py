@@ -60,14 +60,20 @@ fixed ``duration`` / under a ``budget``) and :func:`trajectories.ocp.tradeoff_cu
 Export: ``export(samples, path, format="csv"|"json"|"rosbag", *, frame_id="map")`` and
 ``read(path, format=None) -> (Samples, frame_id)``.
 
+Modules, a strict stack (each imports only those before it, all at the top):
+``errors, dofs`` -> ``profile`` (ruckig phases), ``sample`` (tracks, samples) -> ``power``
+(power model, loads) -> ``ocp`` (casadi) -> ``trajectory`` (chains of segments) -> ``energy``
+(the report); ``export/`` reads ``samples`` only.
+
 Every bad input raises :class:`TrajectoryError` (a ``ValueError``) with a one-line message
 naming the field, file line or segment index.
 """
 
 from trajectories.dofs import DOF_NAMES, DOF_UNITS, AxisLimits, Limits, wrap_angle
+from trajectories.energy import EnergyReport, energy
 from trajectories.errors import TrajectoryError
 from trajectories.export import FORMATS, export, read
-from trajectories.power import EnergyReport, Loads, PowerModel, energy
+from trajectories.power import Loads, PowerModel
 from trajectories.profile import PHASE_KINDS
 from trajectories.sample import Samples
 from trajectories.trajectory import MODES, Phase, Segment, Trajectory, build_trajectory

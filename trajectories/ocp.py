@@ -31,10 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trajectories.dofs import Limits
+from trajectories.dofs import Limits, as_poses
 from trajectories.errors import TrajectoryError
 from trajectories.power import Loads, PowerModel
 from trajectories.profile import (
+    PhaseSpec,
     RuckigPlanner,
     continuous_goal,
     phase_specs,
@@ -97,7 +98,9 @@ def _axis_energy(pc: np.ndarray, coef: np.ndarray, duration: float, rate: float)
     return float(np.sum(0.5 * (f[1:] + f[:-1])) * (t[1] - t[0]))
 
 
-def _guess(planner: RuckigPlanner, spec, duration: float, nodes: int, where: str):
+def _guess(
+    planner: RuckigPlanner, spec: PhaseSpec, duration: float, nodes: int, where: str
+) -> tuple[float, np.ndarray, np.ndarray]:
     """Ruckig profile of the stage stretched to ``duration``, sampled at the nodes."""
     dur, pieces = planner.plan(spec, min_duration=duration, where=where)
     t = np.linspace(0.0, dur, nodes + 1)
@@ -112,7 +115,7 @@ def _guess(planner: RuckigPlanner, spec, duration: float, nodes: int, where: str
 
 
 def solve_specs(
-    specs: list,
+    specs: list[PhaseSpec],
     *,
     objective: str = "time",
     duration: float | None = None,
@@ -129,7 +132,7 @@ def solve_specs(
     ``coef``: (5, 3) power coefficients per group (:meth:`Loads.coefficients`), needed for the
     energy objective and for the reported energy (zeros when None: idle only).
     """
-    import casadi as ca
+    import casadi as ca  # here, not at the top: 0.15 s to load, and only the OCP needs it
 
     nodes = _check_nodes(nodes)
     if objective not in ("time", "energy"):
@@ -284,9 +287,9 @@ def solve_specs(
     )
 
 
-def _segment_specs(q_start, q_goal, limits, mode):
-    from trajectories.dofs import as_poses
-
+def _segment_specs(
+    q_start: object, q_goal: object, limits: Limits | None, mode: str
+) -> list[PhaseSpec]:
     q = as_poses([q_start, q_goal], "q_start/q_goal")
     lim = Limits.default() if limits is None else limits
     if mode not in ("sequential", "blended"):
@@ -371,7 +374,15 @@ def tradeoff_curve(
     )
 
 
-def realise_segment_ocp(specs, planner, loads, model, speed, nodes, k):
+def realise_segment_ocp(
+    specs: list[PhaseSpec],
+    planner: RuckigPlanner,
+    loads: Loads,
+    model: PowerModel,
+    speed: float,
+    nodes: int,
+    k: int,
+) -> list[tuple[float, float, dict[int, np.ndarray], str]]:
     """Minimum-energy realisation of one segment under the budget ``T_min / speed`` (at least
     1 % above T_min, so the grid's slightly longer minimum time stays feasible)."""
     where = f"segment {k}: "

@@ -12,6 +12,8 @@ import numpy as np
 
 from trajectories.dofs import N_DOF, Limits, as_poses
 from trajectories.errors import TrajectoryError
+from trajectories.ocp import realise_segment_ocp
+from trajectories.power import Loads, PowerModel, per_segment_loads
 from trajectories.profile import (
     BLENDED,
     PhaseSpec,
@@ -178,8 +180,8 @@ def build_trajectory(
     blend_allowed: Sequence[bool] | None = None,
     speed: float = 1.0,
     method: str = "ruckig",
-    loads: object = None,
-    power_model: object = None,
+    loads: Loads | Sequence[Loads] | None = None,
+    power_model: PowerModel | None = None,
     ocp_nodes: int = 50,
 ) -> Trajectory:
     """Plan rest-to-rest segments through ``waypoints`` ((n, 6) poses: x, y, psi, h1, h2, h3).
@@ -203,12 +205,10 @@ def build_trajectory(
             )
     else:
         allowed = [True] * n_seg
-    seg_loads = None
+    seg_loads: list[Loads] = []
+    model = PowerModel() if power_model is None else power_model
     if method == "ocp":
-        from trajectories.power import PowerModel, per_segment_loads
-
         seg_loads = per_segment_loads(loads, n_seg)
-        power_model = PowerModel() if power_model is None else power_model
 
     planner = RuckigPlanner()
     segments: list[Segment] = []
@@ -222,11 +222,7 @@ def build_trajectory(
             log.debug("segment %d: %s; planned sequentially", k, reason)
         specs = phase_specs(q, goal, lim, used)
         if method == "ocp" and speed < 1.0:
-            from trajectories.ocp import realise_segment_ocp
-
-            realised = realise_segment_ocp(
-                specs, planner, seg_loads[k], power_model, speed, ocp_nodes, k
-            )
+            realised = realise_segment_ocp(specs, planner, seg_loads[k], model, speed, ocp_nodes, k)
         else:
             realised = _realise_ruckig(specs, planner, speed, k)
         phases = []

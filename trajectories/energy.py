@@ -1,0 +1,217 @@
+"""Energy report of a motion: the power model of :mod:`trajectories.power` integrated over a
+:class:`~trajectories.trajectory.Trajectory` or its :class:`~trajectories.sample.Samples`.
+
+Energy split: a DoF's motion energy goes to its group (x, y: translation; psi: orientation;
+hinges: transformation). Idle energy goes to the phase it occurs in; in a blended phase it is
+split between the groups in proportion to their motion energy in that phase (equally among the
+groups that move when that is zero, and to translation when nothing moves).
+
+Top of the package's import stack: dofs -> profile, sample -> power -> ocp -> trajectory ->
+energy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from trajectories.errors import TrajectoryError
+from trajectories.power import Loads, PowerModel, group_kinematics, per_segment_loads
+from trajectories.profile import BLENDED, ORIENTATION, TRANSFORMATION, TRANSLATION
+from trajectories.sample import Samples, check_rate
+from trajectories.trajectory import Trajectory
+
+# planar, heading, h1..h3 -> translation (0), transformation (1), orientation (2)
+_GROUP_CATEGORY = (0, 2, 1, 1, 1)
+
+
+@dataclass(frozen=True, eq=False)
+class EnergyReport:
+    """Time and energy of a trajectory. All energies in J include idle energy except the term
+    fields; ``translation_J + transformation_J + orientation_J == energy_J``."""
+
+    time_s: float
+    energy_J: float
+    translation_J: float
+    transformation_J: float
+    orientation_J: float
+    idle_J: float
+    rolling_J: float
+    inertial_J: float
+    copper_J: float
+    segment_time_s: np.ndarray
+    segment_energy_J: np.ndarray
+
+    @property
+    def motion_J(self) -> float:
+        return self.rolling_J + self.inertial_J + self.copper_J
+
+
+def energy(
+    source: Trajectory | Samples,
+    loads: Loads | Sequence[Loads],
+    model: PowerModel | None = None,
+    *,
+    rate_hz: float = 100.0,
+) -> EnergyReport:
+    """Integrate the power model over a :class:`~trajectories.trajectory.Trajectory` (sampled
+    per phase at ``rate_hz`` with both phase ends included, trapezoid rule) or over given
+    :class:`~trajectories.sample.Samples` (trapezoid between consecutive samples; each interval
+    counts for the phase of its left sample; idle energy covers ``t[-1] - t[0]``, which for
+    ``Trajectory.sample`` may run up to one sample period past the end).
+
+    ``loads``: one :class:`Loads` for all segments or one per segment.
+    """
+    model = PowerModel() if model is None else model
+    if isinstance(source, Trajectory):
+        return _energy_trajectory(source, loads, model, check_rate(rate_hz))
+    if isinstance(source, Samples):
+        return _energy_samples(source, loads, model)
+    raise TrajectoryError(f"energy() needs a Trajectory or Samples, got {type(source).__name__}")
+
+
+def _phase_grid(traj: Trajectory, rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Times, per-sample phase index and trapezoid weights of a per-phase uniform grid."""
+    phases = traj.phases
+    dur = np.array([p.duration for p in phases])
+    t0 = np.array([p.t_start for p in phases])
+    n_int = np.where(dur > 0.0, np.ceil(dur * rate_hz - 1e-9), 0).astype(np.int64)
+    moving = np.flatnonzero(n_int > 0)
+    counts = n_int[moving] + 1
+    ph = np.repeat(moving, counts)
+    first = np.repeat(np.cumsum(counts) - counts, counts)
+    k = np.arange(ph.size) - first
+    h = dur[ph] / n_int[ph]
+    t = t0[ph] + k * h
+    w = h.copy()
+    ends = (k == 0) | (k == n_int[ph])
+    w[ends] *= 0.5
+    return t, ph, w
+
+
+def _aggregate(
+    kinds: Sequence[str],
+    phase_durations: np.ndarray,
+    phase_segment: np.ndarray,
+    n_segments: int,
+    ph: np.ndarray,
+    w: np.ndarray,
+    kin: np.ndarray,
+    coef: np.ndarray,
+    idle_W: float,
+    total_time: float,
+) -> EnergyReport:
+    """``kin`` (m, 5, 3) kinematic terms at quadrature points ``ph`` with weights ``w``;
+    ``coef`` (n_segments, 5, 3)."""
+    n_ph = len(kinds)
+    flat = (kin * w[:, None, None]).reshape(-1, 15)
+    integ = np.stack(
+        [np.bincount(ph, weights=flat[:, c], minlength=n_ph)[:n_ph] for c in range(15)], axis=1
+    ).reshape(n_ph, 5, 3)
+    e = integ * coef[phase_segment] if n_ph else np.zeros((0, 5, 3))
+    per_ph_group = e.sum(axis=2)
+    terms = e.sum(axis=(0, 1))
+    cat = np.zeros(3)
+    for g in range(5):
+        cat[_GROUP_CATEGORY[g]] += per_ph_group[:, g].sum()
+    idle_ph = idle_W * phase_durations
+    kind_cat = {TRANSLATION: 0, TRANSFORMATION: 1, ORIENTATION: 2}
+    for i, kind in enumerate(kinds):
+        if idle_ph[i] == 0.0:
+            continue
+        if kind != BLENDED:
+            cat[kind_cat[kind]] += idle_ph[i]
+            continue
+        share = np.zeros(3)
+        for g in range(5):
+            share[_GROUP_CATEGORY[g]] += per_ph_group[i, g]
+        if share.sum() <= 0.0:
+            share = np.array([1.0, 0.0, 0.0])
+        cat += idle_ph[i] * share / share.sum()
+    seg_e = np.bincount(
+        phase_segment, weights=per_ph_group.sum(axis=1) + idle_ph, minlength=n_segments
+    )[:n_segments]
+    seg_t = np.bincount(phase_segment, weights=phase_durations, minlength=n_segments)[:n_segments]
+    return EnergyReport(
+        time_s=float(total_time),
+        energy_J=float(cat.sum()),
+        translation_J=float(cat[0]),
+        transformation_J=float(cat[1]),
+        orientation_J=float(cat[2]),
+        idle_J=float(idle_W * total_time),
+        rolling_J=float(terms[0]),
+        inertial_J=float(terms[1]),
+        copper_J=float(terms[2]),
+        segment_time_s=seg_t,
+        segment_energy_J=seg_e,
+    )
+
+
+def _coef_table(loads: Loads | Sequence[Loads], n_segments: int, model: PowerModel) -> np.ndarray:
+    if n_segments == 0:
+        return np.zeros((1, 5, 3))
+    seg_loads = per_segment_loads(loads, n_segments)
+    cache: dict[int, np.ndarray] = {}
+    rows = []
+    for ld in seg_loads:
+        key = id(ld)
+        if key not in cache:
+            cache[key] = ld.coefficients(model)
+        rows.append(cache[key])
+    return np.stack(rows)
+
+
+def _energy_trajectory(
+    traj: Trajectory, loads: Loads | Sequence[Loads], model: PowerModel, rate: float
+) -> EnergyReport:
+    n_seg = len(traj.segments)
+    coef = _coef_table(loads, n_seg, model)
+    t, ph, w = _phase_grid(traj, rate)
+    phases = traj.phases
+    ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
+    if t.size:
+        s = traj.evaluate(t)
+        kin = group_kinematics(s.qd, s.qdd)
+    else:
+        kin = np.zeros((0, 5, 3))
+    return _aggregate(
+        tuple(p.kind for p in phases),
+        np.array([p.duration for p in phases]),
+        ph_seg,
+        n_seg,
+        ph,
+        w,
+        kin,
+        coef,
+        model.idle_power_W,
+        traj.duration,
+    )
+
+
+def _energy_samples(s: Samples, loads: Loads | Sequence[Loads], model: PowerModel) -> EnergyReport:
+    n = len(s)
+    if n == 0:
+        raise TrajectoryError("samples are empty")
+    if np.any(s.segment < 0) or np.any(s.phase < 0) or not s.phase_kinds:
+        raise TrajectoryError("samples lack segment/phase indices; cannot split energy")
+    n_seg = int(s.segment.max()) + 1
+    n_ph = len(s.phase_kinds)
+    if int(s.phase.max()) >= n_ph:
+        raise TrajectoryError("samples.phase refers to a phase beyond phase_kinds")
+    coef = _coef_table(loads, n_seg, model)
+    dt = np.diff(s.t)
+    if np.any(dt < 0.0):
+        raise TrajectoryError("samples.t must be non-decreasing")
+    kin = group_kinematics(s.qd, s.qdd)
+    # trapezoid; an interval counts for the phase of its left sample (the segment of a
+    # phase is the same for all its samples, so the coefficients stay per segment)
+    kin = 0.5 * (kin[:-1] + kin[1:])
+    ph = s.phase[:-1]
+    ph_dur = np.bincount(ph, weights=dt, minlength=n_ph)[:n_ph]
+    ph_seg = np.zeros(n_ph, dtype=np.int64)
+    ph_seg[s.phase] = s.segment
+    return _aggregate(
+        s.phase_kinds, ph_dur, ph_seg, n_seg, ph, dt, kin, coef, model.idle_power_W, s.duration
+    )
