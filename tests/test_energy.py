@@ -9,7 +9,7 @@ from htetran_opt.maps.workspace import Workspace
 from htetran_opt.model.energy import EnergyModel, wrap_angle
 from htetran_opt.model.lattice import BASE_BLOCKS, MORPHOLOGIES, Placement, shape_class
 from htetran_opt.model.morphology import kinematic_swings, servo_angles_rad, transformation_table
-from htetran_opt.model.paper_tables import INCONSISTENT, LENGTH, THETA_PI
+from htetran_opt.model.paper_tables import INCONSISTENT, LENGTH, RESOLVED, THETA_PI
 from htetran_opt.tiling import Tiling
 from htetran_opt.tiling.waypoints import tiles_from_tiling
 
@@ -55,12 +55,46 @@ def test_paper_transformation_square_to_rectangle(robot):
     m1, m2, m3, m4 = robot.blocks_kg
     expected = m3 * 7 * math.pi / 4 * robot.l1_m + m4 * (
         math.pi * robot.l1_m + 7 * math.pi / 4 * robot.l2_m)
-    assert transformation_table(robot, "paper")[SQ, RECT] == pytest.approx(expected)
+    assert transformation_table(robot, "paper-as-printed")[SQ, RECT] == pytest.approx(expected)
+    # 7π/4 exceeds the servo limits: the paper profile takes the hinge model's swings
+    assert ("square", "rectangle") in RESOLVED
+    assert transformation_table(robot, "paper")[SQ, RECT] == pytest.approx(
+        transformation_table(robot, "kinematic")[SQ, RECT])
 
 
-def test_paper_tables_flagged_entries_use_printed_lengths(robot):
-    m = robot.blocks_kg
+def test_paper_profile_has_no_free_shape_change(robot):
     table = transformation_table(robot, "paper")
+    assert np.allclose(np.diag(table), 0)
+    assert (table[~np.eye(5, dtype=bool)] > 1e-6).all()
+    # the literal reading has exactly the free triangle <-> parallelogram change
+    printed = transformation_table(robot, "paper-as-printed")
+    free = {(MORPHOLOGIES[i], MORPHOLOGIES[j]) for i, j in np.argwhere(printed == 0)
+            if i != j}
+    assert free == {("triangle", "parallelogram"), ("parallelogram", "triangle")}
+
+
+def test_paper_profile_resolves_every_inconsistent_entry(robot):
+    paper = transformation_table(robot, "paper")
+    printed = transformation_table(robot, "paper-as-printed")
+    kin = transformation_table(robot, "kinematic")
+    assert set(INCONSISTENT) <= set(RESOLVED)
+    b2 = [pair for pair, why in RESOLVED.items() if any("B2" in w for w in why)]
+    assert len(b2) == 10  # B2 turns in 10 entries of Table 1
+    for src in MORPHOLOGIES:
+        for dst in MORPHOLOGIES:
+            i, j = MORPHOLOGIES.index(src), MORPHOLOGIES.index(dst)
+            theta = THETA_PI[src][dst]
+            flat = [abs(a) for v in theta for a in (v if isinstance(v, tuple) else (v,))]
+            if (src, dst) in RESOLVED:
+                assert paper[i, j] == pytest.approx(kin[i, j]), (src, dst)
+            else:  # used as printed: B2 still, every angle within the servo limits
+                assert paper[i, j] == pytest.approx(printed[i, j]), (src, dst)
+                assert theta[1] == 0 and max(flat) <= 1.5
+
+
+def test_paper_as_printed_flagged_entries_use_printed_lengths(robot):
+    m = robot.blocks_kg
+    table = transformation_table(robot, "paper-as-printed")
     # rectangle -> curve: θ on B1 B2 B3, lengths on B1 B2 B4 -> B1 and B2 count only
     expected = m[0] * math.pi / 2 * robot.l2_m + m[1] * 7 * math.pi / 4 * robot.l1_m
     assert table[RECT, CURVE] == pytest.approx(expected)

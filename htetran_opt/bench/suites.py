@@ -26,6 +26,7 @@ from typing import Any
 import solvers
 from htetran_opt.errors import HtetranError
 from htetran_opt.maps.builtin import DEFAULT_MAPS
+from htetran_opt.model.morphology import PROFILES
 
 PAPER_MAPS = ("scenario1", "scenario2", "testbed")
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
@@ -37,7 +38,6 @@ DEFAULT_TIME_LIMIT = 10.0
 GENERATED_SIZES = (20, 50, 100)
 GENERATORS = ("random_room", "office_floor")
 DEFAULT_MAX_N = 200
-PROFILES = ("paper", "kinematic")
 TILINGS = ("auto", "backtrack", "cpsat", "coverage")
 MOTION_MODES = ("sequential", "blended")
 

@@ -12,6 +12,7 @@ import shlex
 import sys
 
 from htetran_opt.bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers, tiling_seed_value
+from htetran_opt.model.morphology import PROFILES
 
 
 def add_parser(subparsers) -> None:
@@ -39,7 +40,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--tsplib-dir", default=None, help="tsplib suite: folder of TSPLIB files")
     p.add_argument("--max-n", type=int, default=DEFAULT_MAX_N,
                    help=f"tsplib suite: largest dimension taken (default {DEFAULT_MAX_N})")
-    p.add_argument("--profile", default="paper", choices=("paper", "kinematic"),
+    p.add_argument("--profile", default="paper", choices=PROFILES,
                    help="energy profile of the built-in map suites (default paper)")
     p.add_argument("--tiling-seed", default=None,
                    help="built-in map suites: 'run' (each run tiles with its own seed, as "

@@ -16,6 +16,7 @@ from htetran_opt.files.outdir import write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
 from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
+from htetran_opt.model.morphology import PROFILES
 from htetran_opt.model.robot import load_robot
 from htetran_opt.motion.assemble import plan_motion
 from htetran_opt.planning.pipeline import plan
@@ -29,7 +30,7 @@ def add_parser(sub) -> None:
                    help=f"built-in map ({', '.join(DEFAULT_MAPS)}; default {DEFAULT_MAP}), a "
                         ".txt text map, a ROS .yaml map or a .npy array")
     p.add_argument("--solver", default="nearest+oropt", help="solver or chain (see 'solvers')")
-    p.add_argument("--profile", default="paper", choices=("paper", "kinematic"))
+    p.add_argument("--profile", default="paper", choices=PROFILES)
     p.add_argument("--tiling", default="auto", choices=("auto", "backtrack", "cpsat", "coverage"))
     p.add_argument("--robot", default=None, help="robot description TOML (default: built-in)")
     p.add_argument("--out", default="plan_out", help="output folder (default: plan_out)")

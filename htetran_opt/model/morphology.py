@@ -1,7 +1,9 @@
 """Hinge angles of the five morphologies and the shape-change / turning cost tables.
 
-Two profiles (DESIGN §4): ``paper`` reads Tables 1–2 of the paper; ``kinematic`` derives the
-swing of every block from the hinge model with B2 held still.
+Three profiles (DESIGN §4): ``paper`` reads Tables 1–2 of the paper and prices every entry
+they print inconsistently (``paper_tables.RESOLVED``) from the hinge model; ``paper-as-printed``
+reads the tables literally; ``kinematic`` derives the swing of every block from the hinge
+model with B2 held still.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from htetran_opt.model.lattice import (
 HINGE_ANGLES_DEG = {m: hinge_angles_deg(BASE_BLOCKS[m]) for m in MORPHOLOGIES}
 
 
-PROFILES = ("paper", "kinematic")
+PROFILES = ("paper", "paper-as-printed", "kinematic")
 
 
 def servo_angles_rad(robot) -> np.ndarray:
@@ -88,7 +90,8 @@ def transformation_table(robot, profile: str) -> np.ndarray:
     table = np.zeros((k, k))
     for i, src in enumerate(MORPHOLOGIES):
         for j, dst in enumerate(MORPHOLOGIES):
-            if profile == "kinematic":
+            if profile == "kinematic" or (profile == "paper"
+                                          and (src, dst) in paper_tables.RESOLVED):
                 swings, _ = kinematic_swings(robot, src, dst)
                 table[i, j] = sum(m[b] * theta * lever for b, theta, lever in swings)
             else:
@@ -115,7 +118,7 @@ def orientation_levers(robot, profile: str) -> np.ndarray:
     """(5,) Σ_b m_b l_b for each destination shape: multiply by |Δφ| for E_ori."""
     _check_profile(profile)
     m = np.asarray(robot.blocks_kg)
-    if profile == "paper":
+    if profile in ("paper", "paper-as-printed"):
         return np.full(len(MORPHOLOGIES), m.sum() * (robot.l1_m + robot.l2_m))
     out = np.zeros(len(MORPHOLOGIES))
     for s, shape in enumerate(MORPHOLOGIES):

@@ -1,10 +1,22 @@
-"""Tables 1 and 2 of the paper (Le et al., Sensors 2021), transcribed exactly as printed.
+"""Tables 1 and 2 of the paper (Le et al., Sensors 2021), transcribed exactly as printed, and
+the list of printed entries the ``paper`` energy profile resolves from the hinge model.
 
 Rows are the source shape, columns the destination. Each cell lists blocks B1..B4; a tuple is
 two successive rotations of that block with the two turning lengths ("l1", "l2").
-Angles are in units of pi. Entries where the printed tables disagree are flagged with
-``# FLAG``; they are kept as printed and the energy model uses |theta| with the length
-printed for that block (0 where none is printed), as DESIGN §4 prescribes.
+Angles are in units of pi. ``THETA_PI`` and ``LENGTH`` are the tables as printed (the
+``paper-as-printed`` profile reads them literally: |theta| with the length printed for that
+block, 0 where none is printed, so triangle <-> parallelogram costs nothing there).
+
+``RESOLVED`` lists every entry that cannot be taken as printed, with why (``problems``):
+the two tables disagree on which blocks turn (``# FLAG`` below); B2 turns, although the paper
+(Sect. 2) says B2 is the anchor that "does not involve any reconfiguration process"; an angle
+of 7pi/4 (315 deg) exceeds every servo limit the paper gives (SM1 180 deg, SM2 and SM3
+270 deg); l2, the length of a *second* rotation, is given to a single rotation. The ``paper``
+profile prices each such entry from the hinge model instead (``morphology.kinematic_swings``:
+B2 held still, hinges h1, h2, h3 turned in turn the way the servo range allows, each swung
+block paying |theta| times its distance from the turning hinge, which is how the paper
+defines l1 and l2), and takes the other entries as printed. With that, no change between two
+different shapes costs 0 in ``paper``.
 """
 
 ORDER = ("rectangle", "triangle", "parallelogram", "curve", "square")
@@ -97,3 +109,35 @@ INCONSISTENT = (
     ("triangle", "parallelogram"),
     ("parallelogram", "triangle"),
 )
+
+#: The servo limits the paper gives (SM1 180 deg, SM2 and SM3 270 deg), in units of pi.
+SERVO_LIMIT_PI = 1.5
+
+
+def _blocks(cell) -> set[int]:
+    return {b for b, v in enumerate(cell) if (v != 0 if not isinstance(v, tuple) else any(v))}
+
+
+def problems(src: str, dst: str) -> tuple[str, ...]:
+    """Why the printed entry src -> dst cannot be used as printed (empty: it can)."""
+    if src == dst:
+        return ()
+    theta, length = THETA_PI[src][dst], LENGTH[src][dst]
+    out = []
+    if _blocks(theta) != _blocks(length):
+        out.append("Tables 1 and 2 disagree on which blocks turn")
+    if _blocks(theta) & {1}:
+        out.append("B2 turns (the paper: B2 never reconfigures)")
+    angles = [abs(a) for v in theta for a in (v if isinstance(v, tuple) else (v,))]
+    if max(angles) > SERVO_LIMIT_PI:
+        out.append("|theta| = 7pi/4 exceeds every servo limit (180, 270 deg)")
+    if any(not isinstance(t, tuple) and t != 0 and lv == "l2"
+           for t, lv in zip(theta, length, strict=True)):
+        out.append("l2 (a second rotation's length) given to a single rotation")
+    return tuple(out)
+
+
+#: (source, destination) -> the problems of every printed entry the ``paper`` profile
+#: resolves from the hinge model (16 of the 20 shape changes; the other four are printed
+#: consistently and used as printed).
+RESOLVED = {(s, d): problems(s, d) for s in ORDER for d in ORDER if problems(s, d)}
