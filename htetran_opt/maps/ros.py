@@ -6,6 +6,12 @@ wedge that falls outside the image. Pixel classes follow map_server: in ``trinar
 ``scale`` modes the occupancy is p = (255 - v) / 255 (or v / 255 with ``negate: 1``),
 free when p < free_thresh; in ``raw`` mode the pixel value v is the occupancy in percent,
 free when v <= 100 * free_thresh.
+
+Pixel values are read at the image's own depth: v is scaled to 0..255 from the image's maximum
+(1 for 1-bit PBM/PNG, 255 for 8-bit, 65535 for 16-bit PGM/PNG; Pillow already rescales a PGM
+of any other maxval to one of these), except in ``raw`` mode, where v is taken as stored.
+Colour images use the mean of their colour channels (as map_server does). An alpha channel
+marks transparency: a pixel that is not fully opaque is unknown, so blocked.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ import numpy as np
 import yaml
 
 from htetran_opt.errors import MapError
+from htetran_opt.limits import MAX_GRID_CELLS, MAX_IMAGE_PIXELS, check_size
 from htetran_opt.maps.workspace import Workspace, _require_free
 
 # Overlaps thinner than this (cell units) are rounding, not area: pixel and cell edges that
@@ -28,7 +35,7 @@ REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
 def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
     path = Path(yaml_path)
     try:
-        meta = yaml.safe_load(path.read_text())
+        meta = yaml.safe_load(_utf8(path, path.read_bytes()))
     except OSError as exc:
         raise MapError(f"{path}: cannot read map file ({exc.strerror})") from None
     except yaml.YAMLError as exc:
@@ -39,11 +46,14 @@ def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
         if key not in meta:
             raise MapError(f"{path}: missing key '{key}'")
     res = _positive(path, "resolution", meta["resolution"])
+    if not math.isfinite(res):
+        raise MapError(f"{path}: resolution must be a finite number of metres, got {res!r}")
     origin = meta["origin"]
     if not isinstance(origin, list) or len(origin) != 3 or not all(
-        isinstance(v, int | float) for v in origin
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+        for v in origin
     ):
-        raise MapError(f"{path}: origin must be [x, y, yaw], got {origin!r}")
+        raise MapError(f"{path}: origin must be [x, y, yaw] of finite numbers, got {origin!r}")
     if abs(origin[2]) > 1e-9:
         raise MapError(f"{path}: origin yaw {origin[2]} is not supported (rotate the map first)")
     occ = _fraction(path, "occupied_thresh", meta["occupied_thresh"])
@@ -57,9 +67,9 @@ def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
     if mode not in ("trinary", "scale", "raw"):
         raise MapError(f"{path}: mode must be trinary, scale or raw, got {mode!r}")
     image_path = (path.parent / str(meta["image"])).resolve()
-    pixels = _load_image(image_path)
-    ok = free_pixels(pixels, negate=bool(negate), free_thresh=free_t, mode=mode)
-    free = resample(ok, res, cell_size_m)
+    pixels, opaque = _load_image(image_path, raw=mode == "raw")
+    ok = free_pixels(pixels, negate=bool(negate), free_thresh=free_t, mode=mode) & opaque
+    free = resample(ok, res, cell_size_m, where=str(path))
     ws = Workspace(
         free, cell_size_m, (float(origin[0]), float(origin[1])), path.stem,
         {"source": str(path), "resolution_m": res, "image_shape": list(pixels.shape)},
@@ -79,24 +89,72 @@ def _fraction(path, key, value) -> float:
     return float(value)
 
 
-def _load_image(image_path: Path) -> np.ndarray:
+def _utf8(path: Path, data: bytes) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MapError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                       f"{exc.start})") from None
+
+
+#: the largest value of a grey channel, by Pillow image mode
+_MAXVAL = {"1": 1, "L": 255, "LA": 255, "La": 255, "P": 255, "PA": 255, "RGB": 255,
+           "RGBA": 255, "RGBa": 255, "RGBX": 255, "I;16": 65535, "I;16B": 65535,
+           "I;16L": 65535, "I;16N": 65535}
+
+
+def _load_image(image_path: Path, raw: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(grey values scaled to 0..255 — as stored when ``raw`` —, fully-opaque mask)."""
     from PIL import Image, UnidentifiedImageError
 
     if not image_path.is_file():
         raise MapError(f"{image_path}: map image not found")
     try:
         with Image.open(image_path) as img:
+            w, h = img.size
+            check_size(f"image of {w} x {h} pixels", w * h, MAX_IMAGE_PIXELS,
+                       where=str(image_path), unit="pixels", error=MapError)
             img.load()
-            if img.mode in ("RGBA", "LA"):
-                img = img.convert("LA").getchannel(0)
-            elif img.mode not in ("L", "I", "I;16", "1"):
-                img = img.convert("L")
-            arr = np.asarray(img)
+            grey, opaque, maxval = _channels(img, image_path)
+    except Image.DecompressionBombError:
+        raise MapError(f"{image_path}: image size is above the limit of "
+                       f"{MAX_IMAGE_PIXELS:,} pixels") from None
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
         raise MapError(f"{image_path}: corrupt or unreadable image ({exc})") from None
-    if arr.ndim != 2 or arr.size == 0:
-        raise MapError(f"{image_path}: expected a non-empty grey image, got shape {arr.shape}")
-    return arr.astype(np.float64)
+    if grey.ndim != 2 or grey.size == 0:
+        raise MapError(f"{image_path}: expected a non-empty grey image, got shape {grey.shape}")
+    if not raw and maxval != 255:
+        grey = grey * (255.0 / maxval)
+    return grey, opaque
+
+
+def _channels(img, image_path: Path) -> tuple[np.ndarray, np.ndarray, int]:
+    mode = img.mode
+    if mode in ("P", "PA"):
+        img = img.convert("RGBA")
+        mode = "RGBA"
+    if mode == "I" and img.format in ("PPM", "PNG"):  # 16-bit PGM / PNG in some Pillow versions
+        maxval = 65535
+    elif mode in _MAXVAL:
+        maxval = _MAXVAL[mode]
+    else:
+        raise MapError(f"{image_path}: unsupported pixel format {mode} (use 1-bit, 8-bit or "
+                       "16-bit grey, RGB or RGBA)")
+    arr = np.asarray(img)
+    if arr.ndim == 3:
+        bands = img.getbands()
+        alpha = [i for i, b in enumerate(bands) if b in ("A", "a")]
+        colour = [i for i, b in enumerate(bands) if b not in ("A", "a", "X")]
+        opaque = (arr[..., alpha[0]] >= maxval if alpha
+                  else np.ones(arr.shape[:2], dtype=bool))
+        grey = arr[..., colour].astype(np.float64).mean(axis=2)
+    else:
+        opaque = np.ones(arr.shape, dtype=bool)
+        grey = arr.astype(np.float64)
+        if grey.size and grey.max() > maxval:
+            raise MapError(f"{image_path}: pixel value {grey.max():g} above the image's "
+                           f"maximum {maxval}")
+    return grey, opaque, maxval
 
 
 def free_pixels(pixels: np.ndarray, *, negate: bool, free_thresh: float, mode: str) -> np.ndarray:
@@ -107,11 +165,16 @@ def free_pixels(pixels: np.ndarray, *, negate: bool, free_thresh: float, mode: s
     return p < free_thresh
 
 
-def resample(ok: np.ndarray, res_m: float, cell_m: float) -> np.ndarray:
+def resample(ok: np.ndarray, res_m: float, cell_m: float, where: str = "map") -> np.ndarray:
     """Free wedges (ny, nx, 4) from a free-pixel image (row 0 = top) of pixel size res_m."""
     rows, cols = ok.shape
-    nx = int(math.floor(cols * res_m / cell_m + 1e-9))
-    ny = int(math.floor(rows * res_m / cell_m + 1e-9))
+    fx, fy = cols * res_m / cell_m, rows * res_m / cell_m
+    if not (math.isfinite(fx) and math.isfinite(fy)):
+        raise MapError(f"{where}: resolution {res_m} makes an infinite lattice")
+    check_size(f"lattice of {fx:.0f} x {fy:.0f} cells", fx * fy, MAX_GRID_CELLS,
+               where=where, unit="cells", error=MapError)
+    nx = int(math.floor(fx + 1e-9))
+    ny = int(math.floor(fy + 1e-9))
     free = np.ones((max(ny, 0), max(nx, 0), 4), dtype=bool)
     if nx == 0 or ny == 0:
         return free
