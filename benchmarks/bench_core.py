@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from htetran_opt.bench import measure
 from htetran_opt.errors import TilingError
 from htetran_opt.instances import random_room
 from htetran_opt.maps.workspace import Workspace
@@ -25,12 +26,7 @@ from htetran_opt.tiling.waypoints import tiles_from_tiling
 
 
 def timed(fn):
-    t0 = time.perf_counter()
-    try:
-        out = fn()
-    except TilingError as exc:
-        return None, time.perf_counter() - t0, str(exc)
-    return out, time.perf_counter() - t0, ""
+    return measure.timed(fn, catch=(TilingError,))
 
 
 def main() -> int:

@@ -15,25 +15,22 @@ import argparse
 import platform
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import trajectories as tj  # noqa: E402
-from htetran_opt import load_map, load_robot, plan  # noqa: E402
+import trajectories as tj
+from htetran_opt import load_map, load_robot, plan
+from htetran_opt.bench import measure
 from htetran_opt.files.motion_doc import trajectory_section
-from htetran_opt.instances import office_floor  # noqa: E402
-from htetran_opt.motion import plan_motion  # noqa: E402
-from htetran_opt.planning.pipeline import DEFAULT_SOLVER  # noqa: E402
+from htetran_opt.instances import office_floor
+from htetran_opt.motion import plan_motion
+from htetran_opt.planning.pipeline import DEFAULT_SOLVER
 
 MAPS = ("scenario1", "scenario2", "testbed")
 
 
 def timed(fn):
-    t0 = time.perf_counter()
-    val = fn()
-    return time.perf_counter() - t0, val
+    val, seconds, _ = measure.timed(fn)
+    return seconds, val
 
 
 def row(name, p, mode, wall, m):
@@ -53,7 +50,7 @@ def main() -> None:
     args = ap.parse_args()
     robot = load_robot()
     lines = ["# Motion benchmark (plan -> trajectories)", ""]
-    cmd = " ".join(["python", "benchmarks/bench_motion.py", *sys.argv[1:]])
+    cmd = measure.recorded_command("bench_motion.py", sys.argv[1:])
     lines += [f"Command: `{cmd}`", "",
               f"Python {platform.python_version()}, {platform.machine()}; solver "
               f"`{DEFAULT_SOLVER}`, auto tiling, paper profile, closed tours, built-in "

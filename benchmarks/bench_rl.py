@@ -32,13 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from htetran_opt.instances import random_tileset  # noqa: E402
-from htetran_opt.model.energy import EnergyModel  # noqa: E402
-from htetran_opt.model.robot import load_robot  # noqa: E402
-from solvers import Problem, Status, solve  # noqa: E402
+from htetran_opt.instances import random_tileset
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.robot import load_robot
+from solvers import Problem, Status, solve
 
 BASELINES = [  # (label, solver, time limit, options)
     ("aco", "aco", None, {}),

@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from htetran_opt.bench import measure
+
 
 def run_one(spec: str, seed: int, solver: str) -> dict:
     """In this (child) process: plan, trajectory, export; times and peak RSS."""
@@ -131,7 +133,7 @@ def main() -> int:
             else:
                 sink.append(json.loads(proc.stdout.strip().splitlines()[-1]))
             print(sink[-1], file=sys.stderr)
-    cmd = " ".join(["python", "benchmarks/bench_scale.py"] + sys.argv[1:])
+    cmd = measure.recorded_command("bench_scale.py", sys.argv[1:])
     lines = ["# Scale: end to end on real-size floors", "",
              f"Command: `{cmd}`", "",
              f"Machine: {platform.machine()}, 2 cores shared with other work, Python "

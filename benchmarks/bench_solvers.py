@@ -7,12 +7,13 @@ Two suites:
 * energy: structured energy-like ATSP instances generated here as ANCHORS.md describes
   (0.3 m grid with holes; cost = 4 * distance + an asymmetric 5 x 5 shape-change table
   + 0.5 * |heading change|), n = 20, 50, 100, 200, 1,000; gap to the optimum proven by
-  ``exact`` where it finishes, else to the best lower bound (``solvers.bounds``).
-  (``htetran_opt.instances`` did not exist when this was written; the generator is here.)
+  ``exact`` where it finishes, else to the best lower bound (``solvers.bounds``); the
+  generator is :func:`htetran_opt.instances.structured_atsp`, so the figures compare with
+  ANCHORS.
 
 Usage::
 
-    python benchmarks/bench_solvers.py --tsplib /work/shared/tsplib \
+    python benchmarks/bench_solvers.py --tsplib ../shared/tsplib \
         --out benchmarks/results/solvers.md
 
 Each row: instance, n, solver (with time limit), cost, gap [%], status, wall time [s].
@@ -27,12 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from solvers import Problem, solve  # noqa: E402
-from solvers.bounds import lower_bound  # noqa: E402
-from solvers.tsplib import load_tsplib  # noqa: E402
+from htetran_opt.bench import measure
+from htetran_opt.instances import structured_atsp
+from solvers import Problem, solve
+from solvers.bounds import lower_bound
+from solvers.tsplib import load_tsplib
 
 # (label, solver, time limit, options) -- the heuristic portfolio run on every instance
 TSPLIB_RUNS = [
@@ -58,24 +58,6 @@ def read_optima(folder: Path) -> list[tuple[str, str, int, float]]:
         name, kind, n, _ewt, opt = line.split()[:5]
         rows.append((name, kind, int(n), float(opt)))
     return rows
-
-
-def energy_instance(n: int, seed: int) -> Problem:
-    """A structured energy-like ATSP instance (see the module docstring)."""
-    rng = np.random.default_rng(seed)
-    side = int(np.ceil(np.sqrt(n / 0.75)))
-    cells = np.array([(x, y) for x in range(side) for y in range(side)], dtype=float)
-    keep = np.sort(rng.choice(len(cells), size=n, replace=False))  # holes = dropped cells
-    xy = cells[keep] * 0.3
-    shape = rng.integers(0, 5, n)
-    heading = rng.integers(0, 4, n) * (np.pi / 2)
-    table = np.round(rng.uniform(0.2, 2.0, (5, 5)), 3)
-    np.fill_diagonal(table, 0.0)
-    dist = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
-    dh = np.abs((heading[None, :] - heading[:, None] + np.pi) % (2 * np.pi) - np.pi)
-    cost = 4.0 * dist + table[shape][:, shape] + 0.5 * dh
-    feats = np.c_[xy, shape, heading]
-    return Problem(cost, features=feats, name=f"energy{n}")
 
 
 def run(problem: Problem, solver: str, limit, opts) -> tuple[float, str, float]:
@@ -122,7 +104,7 @@ def bench_energy(sizes: list[int], lines: list[str]) -> None:
               "", fmt_row(["instance", "n", "solver", "cost", "gap %", "status", "time s"]),
               fmt_row(["---"] * 7)]
     for n in sizes:
-        p = energy_instance(n, seed=n)
+        p = structured_atsp(n, seed=n)
         ref, ref_kind = None, ""
         runs = [("nearest+2opt+oropt", "nearest+2opt+oropt", None, {}),
                 ("lkh runs=1", "lkh", None, {"runs": 1}),
@@ -166,8 +148,8 @@ def main(argv=None) -> int:
     ap.add_argument("--energy", default="20,50,100,200,1000", help="energy sizes ('' for none)")
     ap.add_argument("--out", type=Path, default=None, help="write the Markdown table here")
     args = ap.parse_args(argv)
-    lines = ["# Solver benchmark", "", "Command: `python benchmarks/bench_solvers.py "
-             + " ".join(sys.argv[1:]) + "`", "",
+    lines = ["# Solver benchmark", "", "Command: `"
+             + measure.recorded_command("bench_solvers.py", sys.argv[1:]) + "`", "",
              "Machine: shared 2-core CPU (no GPU); wall times are +-15 %. Seed 0 everywhere."]
     t0 = time.perf_counter()
     if args.energy:

@@ -27,8 +27,6 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 def _rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -39,7 +37,6 @@ def run_case(case: dict) -> dict:
     import numpy as np
     from scipy.spatial import cKDTree
 
-    sys.path.insert(0, str(ROOT))
     from solvers import SparseProblem, solve
 
     base = _rss_mb()

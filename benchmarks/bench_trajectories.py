@@ -21,11 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from trajectories import Limits, Loads, PowerModel, build_trajectory, energy, export  # noqa: E402
-from trajectories.ocp import solve_segment, tradeoff_curve  # noqa: E402
-from trajectories.profile import RuckigPlanner, continuous_goal, phase_specs  # noqa: E402
+from trajectories import Limits, Loads, PowerModel, build_trajectory, energy, export
+from trajectories.ocp import solve_segment, tradeoff_curve
+from trajectories.profile import RuckigPlanner, continuous_goal, phase_specs
 
 CELL = 0.297
 SHAPES_DEG = {

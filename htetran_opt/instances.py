@@ -98,3 +98,25 @@ def random_tileset(seed_or_rng, n_tiles: int, cell_size_m: float = 0.297) -> Til
     dist = np.linalg.norm(tiles.xy - tiles.xy[start], axis=1)
     keep = np.sort(np.argsort(dist, kind="stable")[:n_tiles])
     return tiles.take(keep)
+
+
+def structured_atsp(n: int, seed: int):
+    """A structured energy-like ATSP instance as ANCHORS.md measures solvers on: cells of a
+    0.3 m grid with holes, cost = 4 * distance + an asymmetric 5 x 5 shape-change table
+    + 0.5 * |heading change| (a :class:`solvers.Problem` named ``energy<n>``)."""
+    from solvers import Problem
+
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n / 0.75)))
+    cells = np.array([(x, y) for x in range(side) for y in range(side)], dtype=float)
+    keep = np.sort(rng.choice(len(cells), size=n, replace=False))  # holes = dropped cells
+    xy = cells[keep] * 0.3
+    shape = rng.integers(0, 5, n)
+    heading = rng.integers(0, 4, n) * (np.pi / 2)
+    table = np.round(rng.uniform(0.2, 2.0, (5, 5)), 3)
+    np.fill_diagonal(table, 0.0)
+    dist = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
+    dh = np.abs((heading[None, :] - heading[:, None] + np.pi) % (2 * np.pi) - np.pi)
+    cost = 4.0 * dist + table[shape][:, shape] + 0.5 * dh
+    feats = np.c_[xy, shape, heading]
+    return Problem(cost, features=feats, name=f"energy{n}")
