@@ -115,3 +115,22 @@ def test_lower_layers_never_import_the_domain(pkg):
     bad = {name: sorted(d for d in deps if d.startswith("htetran_opt"))
            for name, deps in _graph().items() if name.split(".")[0] == pkg}
     assert not {k: v for k, v in bad.items() if v}
+
+
+def test_trajectories_core_imports_its_modules_at_the_top():
+    # export/ loads its writers (and rosbags) on demand; the core stack imports at the top,
+    # so the order of the stack is visible in every module's header
+    offenders = []
+    for path in sorted((ROOT / "trajectories").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        for fn in ast.walk(tree):
+            if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            for node in ast.walk(fn):
+                mod = (node.module if isinstance(node, ast.ImportFrom) and not node.level
+                       else "trajectories" if isinstance(node, ast.ImportFrom) else None)
+                if isinstance(node, ast.Import):
+                    mod = node.names[0].name
+                if mod and mod.split(".")[0] == "trajectories":
+                    offenders.append(f"{path.name}: {mod}")
+    assert offenders == []
