@@ -51,8 +51,7 @@ def test_json_round_trip(samples, tmp_path):
 
 
 def test_rosbag_round_trip(samples, tmp_path):
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.highlevel import AnyReader
 
     p = export(samples, tmp_path / "bag", "rosbag", frame_id="map")
     back, frame = read(p)
@@ -60,14 +59,18 @@ def test_rosbag_round_trip(samples, tmp_path):
     _same(back, samples, wrap_psi=True, atol=1e-9)
     assert back.rate_hz == pytest.approx(50.0)
     # read it with rosbags directly, as a ROS 2 tool would
-    ts = get_typestore(Stores.ROS2_HUMBLE)
-    with Reader(p) as reader:
+    with AnyReader([p]) as reader:
         types = {c.topic: c.msgtype for c in reader.connections}
-        msgs = {c.topic: ts.deserialize_cdr(raw, c.msgtype) for c, _, raw in reader.messages()}
+        msgs = {c.topic: reader.deserialize(raw, c.msgtype)
+                for c, _, raw in reader.messages()
+                if c.topic.startswith("/htetran/")}
     assert types == {
         "/htetran/hinge_trajectory": "trajectory_msgs/msg/JointTrajectory",
         "/htetran/base_trajectory": "trajectory_msgs/msg/MultiDOFJointTrajectory",
         "/htetran/base_path": "nav_msgs/msg/Path",
+        "/joint_states": "sensor_msgs/msg/JointState",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/cmd_vel": "geometry_msgs/msg/TwistStamped",
     }
     jt = msgs["/htetran/hinge_trajectory"]
     assert list(jt.joint_names) == ["h1", "h2", "h3"]

@@ -7,11 +7,12 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
 
 from htetran_opt.errors import RobotConfigError
+from htetran_opt.model.ros_names import RosNames, ros_names
 
 _SECTIONS = {
     "geometry": ("leg_m",),
@@ -49,6 +50,8 @@ class Robot:
     gravity_mps2: float
     idle_W: float
     copper_loss_W_per_N2: float
+    #: [ros]: joint names, frames, topics, hinge zero offsets of the ROS 2 export
+    ros: RosNames = field(default_factory=RosNames)
 
     @property
     def cell_size_m(self) -> float:
@@ -123,9 +126,12 @@ def load_robot(path: str | Path | None = None) -> Robot:
         for key in keys:
             merged[key] = defaults[section][key]
     for section, table in user.items():
+        if section == "ros":  # names, not numbers: checked in htetran_opt.model.ros_names
+            continue
         if section not in _SECTIONS:
             raise RobotConfigError(
-                f"{where}: unknown section [{section}] (expected one of {', '.join(_SECTIONS)})"
+                f"{where}: unknown section [{section}] "
+                f"(expected one of {', '.join(_SECTIONS)}, ros)"
             )
         if not isinstance(table, dict):
             raise RobotConfigError(f"{where}: [{section}] must be a table")
@@ -136,7 +142,8 @@ def load_robot(path: str | Path | None = None) -> Robot:
                     f"(expected one of {', '.join(_SECTIONS[section])})"
                 )
             merged[key] = value
-    robot = Robot(**_check(where, merged))
+    robot = Robot(**_check(where, merged),
+                  ros=ros_names(where, defaults.get("ros"), user.get("ros")))
     _check_hinges_fit(where, robot)
     return robot
 

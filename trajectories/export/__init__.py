@@ -1,7 +1,9 @@
 """Export sampled trajectories to files and read them back.
 
 Formats: ``csv`` (one header comment line with units and frame, then a column header),
-``json`` and ``rosbag`` (a ROS 2 bag directory written with ``rosbags``; no ROS install).
+``json`` and ``rosbag`` (a ROS 2 bag directory written with ``rosbags``; no ROS install:
+``/joint_states``, ``/tf`` and body-frame twist streams, the whole trajectory, and optionally a
+latched map and markers; names from a :class:`RosConfig`, mcap or sqlite3 storage).
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trajectories.errors import TrajectoryError
+from trajectories.export.ros import STORAGES, GridMap, Marker, RosConfig, Scene
 from trajectories.sample import Samples
 
 FORMATS: tuple[str, ...] = ("csv", "json", "rosbag")
@@ -25,11 +28,19 @@ def _check(samples: object, fmt: object) -> str:
 
 
 def export(
-    samples: Samples, path: str | Path, format: str = "csv", *, frame_id: str = "map"
+    samples: Samples, path: str | Path, format: str = "csv", *, frame_id: str | None = None,
+    ros: RosConfig | None = None, scene: Scene | None = None, storage: str | None = None,
+    start_ns: int = 0,
 ) -> Path:
-    """Write ``samples`` to ``path`` in ``format``; returns the path written."""
+    """Write ``samples`` to ``path`` in ``format``; returns the path written.
+
+    ``frame_id``: the fixed frame (default ``ros.map_frame``, "map"). For ``rosbag`` only:
+    ``ros`` names, ``scene`` (latched map and markers), ``storage`` (``mcap`` or ``sqlite3``,
+    default ``ros.storage``) and ``start_ns``, the stamp of t = 0."""
     fmt = _check(samples, format)
     p = Path(path)
+    if frame_id is None:
+        frame_id = ros.map_frame if ros is not None else "map"
     if fmt == "csv":
         from trajectories.export.csv import write_csv
 
@@ -41,13 +52,16 @@ def export(
     else:
         from trajectories.export.rosbag import write_rosbag
 
-        write_rosbag(samples, p, frame_id=frame_id)
+        write_rosbag(samples, p, frame_id=frame_id, config=ros, scene=scene, storage=storage,
+                     start_ns=start_ns)
     return p
 
 
-def read(path: str | Path, format: str | None = None) -> tuple[Samples, str]:
+def read(path: str | Path, format: str | None = None, *,
+         ros: RosConfig | None = None) -> tuple[Samples, str]:
     """Read a file written by :func:`export`; returns (samples, frame_id). ``format`` defaults
-    from the path (``.csv``, ``.json``, else a bag directory)."""
+    from the path (``.csv``, ``.json``, else a bag directory); ``ros``: the names a bag was
+    written with (adds the hinge zero offsets back; default: found by message type)."""
     p = Path(path)
     fmt = format
     if fmt is None:
@@ -66,7 +80,7 @@ def read(path: str | Path, format: str | None = None) -> tuple[Samples, str]:
         return read_json(p)
     from trajectories.export.rosbag import read_rosbag
 
-    return read_rosbag(p)
+    return read_rosbag(p, ros)
 
 
-__all__ = ["FORMATS", "export", "read"]
+__all__ = ["FORMATS", "STORAGES", "GridMap", "Marker", "RosConfig", "Scene", "export", "read"]
