@@ -29,9 +29,11 @@ def test_min_time_agrees_with_ruckig(goal, mode):
 
 
 def test_tradeoff_monotone_without_idle():
-    # Without idle power, rolling work is fixed by the distance and inertial and copper terms
-    # fall as the motion slows down: energy must not increase with T.
-    model = PowerModel(idle_power_W=0.0)
+    # Without time-bound terms (idle, servo hold, copper loss of the friction forces) the
+    # friction work is fixed by the distance and the inertial and copper terms fall as the
+    # motion slows down: energy must not increase with T.
+    model = PowerModel(idle_power_W=0.0, servo_hold_W=0.0, rolling_coefficient=0.0,
+                       servo_friction_coefficient=0.0)
     c = tradeoff_curve(START, GOALS[3], LOADS, LIM, power_model=model, mode="blended")
     assert np.all(np.diff(c.durations_s) > 0)
     assert np.all(np.diff(c.energies_J) <= 1e-6 * c.energies_J[0])
@@ -40,7 +42,8 @@ def test_tradeoff_monotone_without_idle():
 
 
 def test_tradeoff_with_idle_has_motion_part_monotone_and_budget_monotone():
-    model = PowerModel(idle_power_W=0.05)
+    model = PowerModel(idle_power_W=0.05, servo_hold_W=0.0, rolling_coefficient=0.0,
+                       servo_friction_coefficient=0.0)
     c = tradeoff_curve(
         START,
         GOALS[3],
@@ -63,7 +66,9 @@ def test_tradeoff_with_idle_has_motion_part_monotone_and_budget_monotone():
         for b in budgets
     ]
     assert np.all(np.diff(e) <= 1e-6 * e[0])
-    assert e[-1] == pytest.approx(c.energies_J.min(), rel=0.02)
+    # the budget form finds the minimum between the curve's sampled durations: no worse
+    # than the best sampled point, and close to it
+    assert c.energies_J.min() * 0.95 <= e[-1] <= c.energies_J.min() * (1 + 1e-6)
 
 
 def test_default_model_time_optimal_is_energy_optimal_at_budget():

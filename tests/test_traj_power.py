@@ -34,13 +34,17 @@ def test_translation_terms_by_hand():
     loads = Loads(planar=[(m, 1.0)])
     traj = build_trajectory([[0, 0, 0, 0, 0, 0], [L * 0.6, L * 0.8, 0, 0, 0, 0]], LIM)
     r = energy_of(traj, loads, MODEL, rate_hz=2000)
-    assert r.rolling_J == pytest.approx(MODEL.rolling_coefficient * m * 9.81 * L, rel=1e-6)
+    eta, mu, g = MODEL.drive_efficiency, MODEL.rolling_coefficient, MODEL.gravity
+    assert r.rolling_J == pytest.approx(mu * m * g * L / eta, rel=1e-6)
     # positive inertial power only while speeding up: 1/2 m v_peak^2 (cruise at v_max here)
-    assert r.inertial_J == pytest.approx(0.5 * m * LIM.planar.velocity**2, rel=1e-4)
+    assert r.inertial_J == pytest.approx(0.5 * m * LIM.planar.velocity**2 / eta, rel=1e-4)
     s = traj.evaluate(np.linspace(0, traj.duration, 200001))
-    a2 = s.qdd[:, 0] ** 2 + s.qdd[:, 1] ** 2
-    copper = MODEL.copper_coefficient_W_per_N2 * m**2 * np.trapezoid(a2, s.t)
+    speed = np.hypot(s.qd[:, 0], s.qd[:, 1])
+    along = np.einsum("ij,ij->i", s.qd[:, :2], s.qdd[:, :2]) / np.maximum(speed, 1e-300)
+    force = m * along + mu * m * g * (speed > 0)  # traction: inertia plus rolling resistance
+    copper = MODEL.copper_coefficient_W_per_N2 * np.trapezoid(force**2, s.t)
     assert r.copper_J == pytest.approx(copper, rel=1e-4)
+    assert r.servo_J == 0.0 and r.drive_J == pytest.approx(r.motion_J)
     assert r.idle_J == pytest.approx(MODEL.idle_power_W * traj.duration)
     assert r.translation_J == pytest.approx(r.energy_J)
     assert r.orientation_J == 0.0 and r.transformation_J == 0.0
@@ -49,13 +53,37 @@ def test_translation_terms_by_hand():
 def test_levers_scale_rotational_loads():
     wp = [[0, 0, 0, 0, 0, 0], [0, 0, 1.0, 0, 0, 0]]
     traj = build_trajectory(wp, LIM)
-    one = energy_of(traj, Loads(heading=[(1.0, 0.1)]), PowerModel(idle_power_W=0.0), rate_hz=2000)
-    two = energy_of(traj, Loads(heading=[(1.0, 0.2)]), PowerModel(idle_power_W=0.0), rate_hz=2000)
+    # without rolling resistance the copper loss is that of the inertial force alone
+    model = PowerModel(idle_power_W=0.0, drive_efficiency=1.0)
+    bare = PowerModel(idle_power_W=0.0, drive_efficiency=1.0, rolling_coefficient=0.0)
+    one = energy_of(traj, Loads(heading=[(1.0, 0.1)]), model, rate_hz=2000)
+    two = energy_of(traj, Loads(heading=[(1.0, 0.2)]), model, rate_hz=2000)
     assert one.rolling_J == pytest.approx(0.03 * 9.81 * 0.1 * 1.0, rel=1e-6)
     assert two.rolling_J == pytest.approx(2 * one.rolling_J, rel=1e-9)
     assert two.inertial_J == pytest.approx(4 * one.inertial_J, rel=1e-9)
-    assert two.copper_J == pytest.approx(4 * one.copper_J, rel=1e-9)
+    c1 = energy_of(traj, Loads(heading=[(1.0, 0.1)]), bare, rate_hz=2000).copper_J
+    c2 = energy_of(traj, Loads(heading=[(1.0, 0.2)]), bare, rate_hz=2000).copper_J
+    assert c2 == pytest.approx(4 * c1, rel=1e-9) and one.copper_J > c1
     assert one.orientation_J == pytest.approx(one.energy_J)
+
+
+def test_hinge_servo_terms_by_hand():
+    # one hinge swings a 1 kg block at 0.1 m: friction torque mu_s m g r, inertia m r^2
+    m, r, dh = 1.0, 0.1, 1.2
+    traj = build_trajectory([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, dh, 0]], LIM)
+    rep = energy_of(traj, Loads(h2=[(m, r)]), MODEL, rate_hz=4000)
+    eta, mu, g = MODEL.servo_efficiency, MODEL.servo_friction_coefficient, MODEL.gravity
+    tau_f, inertia = mu * m * g * r, m * r * r
+    assert rep.rolling_J == pytest.approx(tau_f * dh / eta, rel=1e-6)
+    w_peak = traj.evaluate(np.linspace(0, traj.duration, 20001)).qd[:, 4].max()
+    assert rep.inertial_J == pytest.approx(0.5 * inertia * w_peak**2 / eta, rel=1e-4)
+    assert rep.hold_J == pytest.approx(MODEL.servo_hold_W * traj.duration, rel=1e-12)
+    s = traj.evaluate(np.linspace(0, traj.duration, 200001))
+    tau = inertia * s.qdd[:, 4] + tau_f * (s.qd[:, 4] > 0)
+    assert rep.copper_J == pytest.approx(MODEL.servo_copper_W_per_Nm2 * np.trapezoid(tau**2, s.t),
+                                         rel=1e-3)
+    assert rep.drive_J == 0.0 and rep.servo_J == pytest.approx(rep.motion_J)
+    assert rep.transformation_J == pytest.approx(rep.energy_J)
 
 
 def test_sequential_split_by_phase():
@@ -104,6 +132,10 @@ def test_power_inputs_validated():
         Loads(h2=[(1.0, 2.0, 3.0)])
     with pytest.raises(TrajectoryError, match="power_model.idle_power_W"):
         PowerModel(idle_power_W=float("nan"))
+    with pytest.raises(TrajectoryError, match="power_model.servo_hold_W"):
+        PowerModel(servo_hold_W=-1.0)
+    with pytest.raises(TrajectoryError, match=r"power_model.drive_efficiency must be in \(0, 1\]"):
+        PowerModel(drive_efficiency=1.5)
     with pytest.raises(TrajectoryError, match="loads has 2 entries"):
         energy_of(traj, [Loads(), Loads()], MODEL)
     with pytest.raises(TrajectoryError, match="loads is missing"):

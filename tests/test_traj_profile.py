@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from ruckig import InputParameter, Ruckig
+from ruckig import InputParameter, Ruckig, Synchronization
 from ruckig import Trajectory as RTraj
 
 from trajectories import AxisLimits, Limits, build_trajectory, wrap_angle
@@ -135,6 +135,7 @@ def test_piecewise_evaluation_matches_ruckig_at_time():
     inp.current_position = [0.0, 0.0, 0.0]
     inp.target_position = [1.3, -0.4, 0.7]
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0, 0.8, 1.2], [2, 1.5, 3], [10, 6, 12]
+    inp.synchronization = Synchronization.Phase  # as trajectories plans every phase
     r.calculate(inp, tr)
     wp = [[0, 0, 0, 0, 0, 0], [0, 0, 0, 1.3, -0.4, 0.7]]
     traj = build_trajectory(wp, LIM)

@@ -18,7 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajectories.errors import TrajectoryError
-from trajectories.power import Loads, PowerModel, group_kinematics, per_segment_loads
+from trajectories.power import (
+    DRIVE_GROUPS,
+    GROUP_NAMES,
+    N_FEATURES,
+    SERVO_GROUPS,
+    Loads,
+    PowerModel,
+    group_kinematics,
+    per_segment_loads,
+)
 from trajectories.profile import BLENDED, ORIENTATION, TRANSFORMATION, TRANSLATION
 from trajectories.sample import Samples, check_rate
 from trajectories.trajectory import Trajectory
@@ -29,8 +38,15 @@ _GROUP_CATEGORY = (0, 2, 1, 1, 1)
 
 @dataclass(frozen=True, eq=False)
 class EnergyReport:
-    """Time and energy of a trajectory. All energies in J include idle energy except the term
-    fields; ``translation_J + transformation_J + orientation_J == energy_J``."""
+    """Time and energy of a trajectory [s, J].
+
+    ``translation_J + transformation_J + orientation_J == energy_J`` (idle included in the
+    phase it occurs in); ``energy_J == idle_J + motion_J``. The motion energy by physical term:
+    ``rolling_J`` (wheel rolling resistance and the swung wheels' drag over the floor),
+    ``inertial_J`` (positive mechanical power to accelerate), ``copper_J`` (motor and servo
+    copper loss), ``hold_J`` (servos while they move); by actuator: ``drive_J`` (wheels) and
+    ``servo_J`` (hinges). Per segment: time, energy and motion energy.
+    """
 
     time_s: float
     energy_J: float
@@ -41,12 +57,17 @@ class EnergyReport:
     rolling_J: float
     inertial_J: float
     copper_J: float
+    hold_J: float
+    drive_J: float
+    servo_J: float
     segment_time_s: np.ndarray
     segment_energy_J: np.ndarray
+    segment_motion_J: np.ndarray
 
     @property
     def motion_J(self) -> float:
-        return self.rolling_J + self.inertial_J + self.copper_J
+        """Energy without idle [J]."""
+        return self.rolling_J + self.inertial_J + self.copper_J + self.hold_J
 
 
 def energy(
@@ -57,10 +78,11 @@ def energy(
     rate_hz: float = 100.0,
 ) -> EnergyReport:
     """Integrate the power model over a :class:`~trajectories.trajectory.Trajectory` (sampled
-    per phase at ``rate_hz`` with both phase ends included, trapezoid rule) or over given
-    :class:`~trajectories.sample.Samples` (trapezoid between consecutive samples; each interval
-    counts for the phase of its left sample; idle energy covers ``t[-1] - t[0]``, which for
-    ``Trajectory.sample`` may run up to one sample period past the end).
+    per phase at ``rate_hz`` with both phase ends included, trapezoid rule; the time-bound
+    terms from the phase durations) or over given :class:`~trajectories.sample.Samples`
+    (trapezoid between consecutive samples; each interval counts for the phase of its left
+    sample; idle energy covers ``t[-1] - t[0]``, which for ``Trajectory.sample`` may run up to
+    one sample period past the end).
 
     ``loads``: one :class:`Loads` for all segments or one per segment.
     """
@@ -96,21 +118,20 @@ def _aggregate(
     phase_durations: np.ndarray,
     phase_segment: np.ndarray,
     n_segments: int,
-    ph: np.ndarray,
-    w: np.ndarray,
-    kin: np.ndarray,
+    integ: np.ndarray,
     coef: np.ndarray,
+    hold_W: np.ndarray,
     idle_W: float,
     total_time: float,
 ) -> EnergyReport:
-    """``kin`` (m, 5, 3) kinematic terms at quadrature points ``ph`` with weights ``w``;
-    ``coef`` (n_segments, 5, 3)."""
+    """``integ`` (n_phases, 5, N_FEATURES): the feature integrals per phase and group;
+    ``coef`` (n_segments, 5, N_FEATURES); ``hold_W`` (n_segments, 5) the hold power per group."""
     n_ph = len(kinds)
-    flat = (kin * w[:, None, None]).reshape(-1, 15)
-    integ = np.stack(
-        [np.bincount(ph, weights=flat[:, c], minlength=n_ph)[:n_ph] for c in range(15)], axis=1
-    ).reshape(n_ph, 5, 3)
-    e = integ * coef[phase_segment] if n_ph else np.zeros((0, 5, 3))
+    if n_ph:
+        e = integ * coef[phase_segment]
+        hold = integ[:, :, 4] * hold_W[phase_segment]
+    else:
+        e, hold = np.zeros((0, 5, N_FEATURES)), np.zeros((0, 5))
     per_ph_group = e.sum(axis=2)
     terms = e.sum(axis=(0, 1))
     cat = np.zeros(3)
@@ -130,10 +151,11 @@ def _aggregate(
         if share.sum() <= 0.0:
             share = np.array([1.0, 0.0, 0.0])
         cat += idle_ph[i] * share / share.sum()
-    seg_e = np.bincount(
-        phase_segment, weights=per_ph_group.sum(axis=1) + idle_ph, minlength=n_segments
-    )[:n_segments]
+    motion_ph = per_ph_group.sum(axis=1)
+    seg_m = np.bincount(phase_segment, weights=motion_ph, minlength=n_segments)[:n_segments]
+    seg_e = seg_m + np.bincount(phase_segment, weights=idle_ph, minlength=n_segments)[:n_segments]
     seg_t = np.bincount(phase_segment, weights=phase_durations, minlength=n_segments)[:n_segments]
+    hold_J = float(hold.sum())
     return EnergyReport(
         time_s=float(total_time),
         energy_J=float(cat.sum()),
@@ -143,48 +165,84 @@ def _aggregate(
         idle_J=float(idle_W * total_time),
         rolling_J=float(terms[0]),
         inertial_J=float(terms[1]),
-        copper_J=float(terms[2]),
+        copper_J=float(terms[2] + terms[3] + terms[4]) - hold_J,
+        hold_J=hold_J,
+        drive_J=float(per_ph_group[:, list(DRIVE_GROUPS)].sum()),
+        servo_J=float(per_ph_group[:, list(SERVO_GROUPS)].sum()),
         segment_time_s=seg_t,
         segment_energy_J=seg_e,
+        segment_motion_J=seg_m,
     )
 
 
-def _coef_table(loads: Loads | Sequence[Loads], n_segments: int, model: PowerModel) -> np.ndarray:
+def _coef_table(
+    loads: Loads | Sequence[Loads], n_segments: int, model: PowerModel
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per segment the (5, N_FEATURES) coefficients and the (5,) servo hold power."""
     if n_segments == 0:
-        return np.zeros((1, 5, 3))
+        return np.zeros((1, 5, N_FEATURES)), np.zeros((1, 5))
     seg_loads = per_segment_loads(loads, n_segments)
-    cache: dict[int, np.ndarray] = {}
-    rows = []
+    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    rows, holds = [], []
     for ld in seg_loads:
         key = id(ld)
         if key not in cache:
-            cache[key] = ld.coefficients(model)
-        rows.append(cache[key])
-    return np.stack(rows)
+            hold = np.array(
+                [
+                    model.servo_hold_W if g in SERVO_GROUPS and getattr(ld, f) else 0.0
+                    for g, f in enumerate(GROUP_NAMES)
+                ]
+            )
+            cache[key] = (ld.coefficients(model), hold)
+        rows.append(cache[key][0])
+        holds.append(cache[key][1])
+    return np.stack(rows), np.stack(holds)
+
+
+def _phase_groups(dofs: Sequence[int]) -> np.ndarray:
+    """(5,) 1 for each group a phase moves (DoFs x, y -> planar, psi -> heading, h_i -> h_i)."""
+    out = np.zeros(5)
+    for d in dofs:
+        out[max(0, d - 1)] = 1.0
+    return out
+
+
+def _integrate_phases(ph: np.ndarray, w: np.ndarray, kin: np.ndarray, n_ph: int) -> np.ndarray:
+    flat = (kin * w[:, None, None]).reshape(kin.shape[0], 5 * N_FEATURES)
+    cols = flat.shape[1]
+    integ = np.stack(
+        [np.bincount(ph, weights=flat[:, c], minlength=n_ph)[:n_ph] for c in range(cols)], axis=1
+    )
+    return integ.reshape(n_ph, 5, N_FEATURES)
 
 
 def _energy_trajectory(
     traj: Trajectory, loads: Loads | Sequence[Loads], model: PowerModel, rate: float
 ) -> EnergyReport:
     n_seg = len(traj.segments)
-    coef = _coef_table(loads, n_seg, model)
+    coef, hold = _coef_table(loads, n_seg, model)
     t, ph, w = _phase_grid(traj, rate)
     phases = traj.phases
     ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
+    durations = np.array([p.duration for p in phases])
     if t.size:
         s = traj.evaluate(t)
         kin = group_kinematics(s.qd, s.qdd)
     else:
-        kin = np.zeros((0, 5, 3))
+        kin = np.zeros((0, 5, N_FEATURES))
+    integ = _integrate_phases(ph, w, kin, len(phases))
+    # the time a group moves comes from the phases themselves: a sampled indicator would miss
+    # half a sample period at each end
+    if len(phases):
+        integ[:, :, 4] = np.stack([_phase_groups(p.dofs) for p in phases]) * durations[:, None]
     return _aggregate(
         tuple(p.kind for p in phases),
-        np.array([p.duration for p in phases]),
+        durations,
         ph_seg,
         n_seg,
-        ph,
-        w,
-        kin,
+        integ,
         coef,
+        hold,
         model.idle_power_W,
         traj.duration,
     )
@@ -200,18 +258,21 @@ def _energy_samples(s: Samples, loads: Loads | Sequence[Loads], model: PowerMode
     n_ph = len(s.phase_kinds)
     if int(s.phase.max()) >= n_ph:
         raise TrajectoryError("samples.phase refers to a phase beyond phase_kinds")
-    coef = _coef_table(loads, n_seg, model)
+    coef, hold = _coef_table(loads, n_seg, model)
     dt = np.diff(s.t)
     if np.any(dt < 0.0):
         raise TrajectoryError("samples.t must be non-decreasing")
     kin = group_kinematics(s.qd, s.qdd)
     # trapezoid; an interval counts for the phase of its left sample (the segment of a
-    # phase is the same for all its samples, so the coefficients stay per segment)
-    kin = 0.5 * (kin[:-1] + kin[1:])
+    # phase is the same for all its samples, so the coefficients stay per segment). A group
+    # moves during an interval when it moves at either end.
+    mid = 0.5 * (kin[:-1] + kin[1:])
+    mid[:, :, 4] = np.maximum(kin[:-1, :, 4], kin[1:, :, 4])
     ph = s.phase[:-1]
     ph_dur = np.bincount(ph, weights=dt, minlength=n_ph)[:n_ph]
     ph_seg = np.zeros(n_ph, dtype=np.int64)
     ph_seg[s.phase] = s.segment
+    integ = _integrate_phases(ph, dt, mid, n_ph)
     return _aggregate(
-        s.phase_kinds, ph_dur, ph_seg, n_seg, ph, dt, kin, coef, model.idle_power_W, s.duration
+        s.phase_kinds, ph_dur, ph_seg, n_seg, integ, coef, hold, model.idle_power_W, s.duration
     )

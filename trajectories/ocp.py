@@ -33,7 +33,7 @@ import numpy as np
 
 from trajectories.dofs import Limits, as_poses
 from trajectories.errors import TrajectoryError
-from trajectories.power import Loads, PowerModel
+from trajectories.power import N_FEATURES, Loads, PowerModel
 from trajectories.profile import (
     PhaseSpec,
     RuckigPlanner,
@@ -94,8 +94,13 @@ def _axis_energy(pc: np.ndarray, coef: np.ndarray, duration: float, rate: float)
     n = max(int(math.ceil(duration * rate)), 8)
     t = np.linspace(0.0, duration, n + 1)
     _, v, a, _ = Track(*pc).evaluate(t)
-    f = coef[0] * np.abs(v) + coef[1] * np.maximum(a * v, 0.0) + coef[2] * a * a
-    return float(np.sum(0.5 * (f[1:] + f[:-1])) * (t[1] - t[0]))
+    f = (
+        coef[0] * np.abs(v)
+        + coef[1] * np.maximum(a * v, 0.0)
+        + coef[2] * a * a
+        + coef[3] * a * np.sign(v)
+    )
+    return float(np.sum(0.5 * (f[1:] + f[:-1])) * (t[1] - t[0])) + coef[4] * duration
 
 
 def _guess(
@@ -129,7 +134,7 @@ def solve_specs(
 ) -> OcpResult:
     """Solve the OCP of a segment given as phase specs (:func:`profile.phase_specs`).
 
-    ``coef``: (5, 3) power coefficients per group (:meth:`Loads.coefficients`), needed for the
+    ``coef``: (5, 5) power coefficients per group (:meth:`Loads.coefficients`), needed for the
     energy objective and for the reported energy (zeros when None: idle only).
     """
     import casadi as ca  # here, not at the top: 0.15 s to load, and only the OCP needs it
@@ -137,7 +142,7 @@ def solve_specs(
     nodes = _check_nodes(nodes)
     if objective not in ("time", "energy"):
         raise TrajectoryError(f"objective must be 'time' or 'energy', got {objective!r}")
-    coef = np.zeros((5, 3)) if coef is None else np.asarray(coef, dtype=float)
+    coef = np.zeros((5, N_FEATURES)) if coef is None else np.asarray(coef, dtype=float)
     planner = planner or RuckigPlanner()
     tmin = [planner.plan(s, where=where)[0] for s in specs]
     t_ruckig = float(sum(tmin))
@@ -223,6 +228,9 @@ def solve_specs(
                 fn = f(V[r, :], A[r, :])
                 fm = f(Vmid[r, :], Amid[r, :])
                 cost_energy += h / 6 * ca.sum2(fn[:-1] + 4 * fm + fn[1:])
+                # the time-bound terms (friction copper loss, servo hold); the al sgn(w) term
+                # integrates to zero on a motion that does not reverse and is left out
+                cost_energy += c[4] * T
         dur_g, xg, ug = _guess(planner, spec, tmin[i] * scale, nodes, where)
         opti.set_initial(T, dur_g)
         opti.set_initial(X, xg)

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from ruckig import InputParameter, Result, Ruckig, RuckigError
+from ruckig import InputParameter, Result, Ruckig, RuckigError, Synchronization
 from ruckig import Trajectory as _RuckigTrajectory
 
 from trajectories.dofs import HINGES, PSI, Limits, X, Y, wrap_angle
@@ -137,7 +137,7 @@ class RuckigPlanner:
         """Plan a phase; returns (duration, per-axis ``(5, m)`` pieces in axis coordinates).
 
         ``min_duration`` stretches the profile to at least that long (ruckig's
-        ``minimum_duration``), keeping it jerk-limited and time-synchronised.
+        ``minimum_duration``), keeping it jerk-limited and synchronised.
         """
         k = len(spec.axes)
         if k == 0:
@@ -150,6 +150,10 @@ class RuckigPlanner:
         inp.max_acceleration = lim[:, 1].tolist()
         inp.max_jerk = lim[:, 2].tolist()
         inp.minimum_duration = min_duration
+        # phase synchronisation: the axes of a phase move along a straight line in their joint
+        # space (every axis a scaled copy of the slowest one where the limits allow it), which
+        # is what the closed form prices (trajectories.closed_form); time-optimal all the same
+        inp.synchronization = Synchronization.Phase
         try:
             res = otg.calculate(inp, traj)
         except RuckigError as exc:
