@@ -135,7 +135,7 @@ def test_ros_map_negate_and_png(tmp_path):
     (lambda y: y.replace("resolution: 0.05", "resolution: -1"), "resolution must be"),
     (lambda y: y.replace("mode: trinary", "mode: fancy"), "mode must be"),
     (lambda y: y + "  : [\n", "not valid YAML"),
-    (lambda y: y.replace("origin: [0.0, 0.0, 0.0]", "origin: [0, 0, 0.5]"), "yaw"),
+    (lambda y: y.replace("origin: [0.0, 0.0, 0.0]", "origin: [0, 0, .nan]"), "finite"),
 ])
 def test_ros_map_errors(tmp_path, mutate, message):
     write_pgm(tmp_path / "m.pgm", np.full((6, 6), 254))

@@ -20,11 +20,16 @@ DEFAULT_MAPS = {
 DEFAULT_MAP = "scenario1"
 
 
-def load_map(spec: str | Path | None, cell_size_m: float) -> Workspace:
-    """``None`` or a built-in name, a ``.txt`` text map, a ROS ``.yaml`` map or a ``.npy`` array."""
+def load_map(spec: str | Path | None, cell_size_m: float, lattice="auto") -> Workspace:
+    """``None`` or a built-in name, a ``.txt`` text map, a ROS ``.yaml`` map or a ``.npy`` array.
+
+    ``lattice`` places the lattice on a ROS map (``auto``: the placement that keeps the most
+    floor; ``origin``; ``X,Y,YAW``, see :func:`htetran_opt.maps.ros.read_ros_map`); text and
+    array maps are drawn on the lattice already, so only ``auto`` or ``origin`` fit them."""
     if spec is None:
         spec = DEFAULT_MAP
     if isinstance(spec, str) and spec in DEFAULT_MAPS:
+        _lattice_fixed(lattice, spec)
         text = resources.files("htetran_opt").joinpath(f"data/maps/{spec}.txt").read_text()
         return from_text(text, cell_size_m, where=spec, name=spec)
     path = Path(spec)
@@ -34,7 +39,8 @@ def load_map(spec: str | Path | None, cell_size_m: float) -> Workspace:
         )
     suffix = path.suffix.lower()
     if suffix in (".yaml", ".yml"):
-        return read_ros_map(path, cell_size_m)
+        return read_ros_map(path, cell_size_m, lattice)
+    _lattice_fixed(lattice, path)
     if suffix == ".npy":
         try:
             arr = np.load(path, allow_pickle=False)
@@ -46,3 +52,12 @@ def load_map(spec: str | Path | None, cell_size_m: float) -> Workspace:
     except (OSError, UnicodeDecodeError) as exc:
         raise MapError(f"{path}: cannot read text map ({exc})") from None
     return from_text(text, cell_size_m, where=str(path), name=path.stem)
+
+
+def _lattice_fixed(lattice, where) -> None:
+    """Text, array and built-in maps are drawn on the lattice: no placement to choose."""
+    from htetran_opt.maps.placement import parse_lattice
+
+    if parse_lattice(lattice) not in ("auto", "origin"):
+        raise MapError(f"{where}: --lattice X,Y,YAW applies to ROS maps only (this map is "
+                       "drawn on the lattice already; use auto or origin)")

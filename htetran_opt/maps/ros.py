@@ -32,7 +32,12 @@ _EPS = 1e-9
 REQUIRED = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
 
 
-def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
+def read_ros_map(yaml_path: str | Path, cell_size_m: float, lattice="origin") -> Workspace:
+    """The workspace of a map_server map. ``lattice``: ``origin`` puts lattice point (0, 0) on
+    the map's origin with the lattice along the image; ``auto`` searches the offset and
+    rotation that keep the most floor (:mod:`htetran_opt.maps.placement`); ``(x, y, yaw)``
+    (map frame, metres and radians) or ``"X,Y,YAW"`` (degrees) places it there. A non-zero
+    origin yaw turns the image (and the lattice with it) in the map frame."""
     path = Path(yaml_path)
     try:
         meta = yaml.safe_load(_utf8(path, path.read_bytes()))
@@ -54,8 +59,6 @@ def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
         for v in origin
     ):
         raise MapError(f"{path}: origin must be [x, y, yaw] of finite numbers, got {origin!r}")
-    if abs(origin[2]) > 1e-9:
-        raise MapError(f"{path}: origin yaw {origin[2]} is not supported (rotate the map first)")
     occ = _fraction(path, "occupied_thresh", meta["occupied_thresh"])
     free_t = _fraction(path, "free_thresh", meta["free_thresh"])
     if free_t > occ:
@@ -69,11 +72,19 @@ def read_ros_map(yaml_path: str | Path, cell_size_m: float) -> Workspace:
     image_path = (path.parent / str(meta["image"])).resolve()
     pixels, opaque = _load_image(image_path, raw=mode == "raw")
     ok = free_pixels(pixels, negate=bool(negate), free_thresh=free_t, mode=mode) & opaque
-    free = resample(ok, res, cell_size_m, where=str(path))
-    ws = Workspace(
-        free, cell_size_m, (float(origin[0]), float(origin[1])), path.stem,
-        {"source": str(path), "resolution_m": res, "image_shape": list(pixels.shape)},
-    )
+    from htetran_opt.maps.placement import parse_lattice, place
+
+    lattice = parse_lattice(lattice)
+    meta = {"source": str(path), "resolution_m": res, "image_shape": list(pixels.shape),
+            "free_pixels": int(ok.sum()), "free_floor_m2": float(ok.sum()) * res * res}
+    if lattice == "origin":
+        free = resample(ok, res, cell_size_m, where=str(path))
+        xy, yaw = (float(origin[0]), float(origin[1])), float(origin[2])
+        meta["lattice"] = {"mode": "origin", "origin": list(xy), "yaw_rad": yaw,
+                           "yaw_deg": math.degrees(yaw)}
+    else:
+        free, xy, yaw, meta["lattice"] = place(ok, res, cell_size_m, origin, lattice, str(path))
+    ws = Workspace(free, cell_size_m, xy, path.stem, meta, yaw)
     return _require_free(ws, str(path))
 
 

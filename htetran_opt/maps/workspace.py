@@ -2,7 +2,12 @@
 
 ``Workspace.free`` is a bool array of shape (ny, nx, 4) indexed ``[cy, cx, d]``; cell row
 ``cy = 0`` is the bottom of the map (world y grows upward), wedge ``d`` is 0 S, 1 E, 2 N, 3 W.
-The lattice point (0, 0) sits at world ``origin`` (metres, in the map's frame).
+The lattice point (0, 0) sits at world ``origin`` (metres, in the map's frame) and the
+lattice's x axis points at angle ``yaw`` in the map frame (0 unless a ROS map or the lattice
+placement turned it). Planning works in the *lattice frame*: the map frame turned by -yaw
+about ``origin``, so lattice cells are axis-aligned there; :meth:`Workspace.to_map` takes
+lattice-frame points, headings or poses to the map frame at the output boundary (the
+identity when ``yaw`` is 0).
 """
 
 from __future__ import annotations
@@ -33,12 +38,31 @@ class Workspace:
     origin: tuple[float, float] = (0.0, 0.0)
     name: str = ""
     meta: dict = field(default_factory=dict, compare=False)
+    yaw: float = 0.0
 
     def __post_init__(self):
         free = np.asarray(self.free)
         if free.ndim != 3 or free.shape[2] != 4:
             raise MapError(f"{self.name or 'workspace'}: free mask must have shape (ny, nx, 4)")
         object.__setattr__(self, "free", free.astype(bool))
+        object.__setattr__(self, "yaw", float(self.yaw))
+
+    def to_map(self, xy, heading=None):
+        """Lattice-frame points ``xy`` (..., 2) [m] (and headings [rad]) in the map frame:
+        turned by ``yaw`` about ``origin``. Returns the points, or (points, headings)."""
+        xy = np.asarray(xy, dtype=float)
+        if self.yaw:
+            o = np.asarray(self.origin, dtype=float)
+            c, s = np.cos(self.yaw), np.sin(self.yaw)
+            xy = (xy - o) @ np.array([[c, s], [-s, c]]) + o
+        if heading is None:
+            return xy
+        return xy, np.asarray(heading, dtype=float) + self.yaw
+
+    @property
+    def free_floor_m2(self) -> float:
+        """The map's free floor [m²]: free pixels for an image map, else the free wedges."""
+        return float(self.meta.get("free_floor_m2", self.free_area_m2()))
 
     @property
     def shape(self) -> tuple[int, int]:
