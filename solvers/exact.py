@@ -29,6 +29,7 @@ from .errors import OptionError
 from .problem import Problem
 from .result import Outcome, Status
 from .scaling import scale_to_int
+from .stop import shield
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +88,9 @@ def _cpsat(problem: Problem, cf: ClosedForm, init, time_limit, rng, workers: int
         prm.linearization_level = 2
     if time_limit is not None:
         prm.max_time_in_seconds = float(time_limit)
-    code = solver.Solve(model)
+    prm.catch_sigint_signal = False  # an interrupt stops the search through the shield
+    with shield(solver.StopSearch):
+        code = solver.Solve(model)
     name = solver.StatusName(code)
     if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         if code == cp_model.UNKNOWN and time_limit is not None:

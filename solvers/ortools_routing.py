@@ -19,6 +19,7 @@ from .problem import Problem
 from .result import Outcome, Status
 from .scaling import scale_to_int
 from .sparse import SparseProblem, sparse_closed_form
+from .stop import shield, stop_routing_on_interrupt
 
 MAX_INT_COST = 1e7
 _GUIDED = ("GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING", "TABU_SEARCH", "GENERIC_TABU_SEARCH")
@@ -76,6 +77,7 @@ def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
     routing = pywrapcp.RoutingModel(manager)
     callback = routing.RegisterTransitMatrix(sc.ints.tolist())
     routing.SetArcCostEvaluatorOfAllVehicles(callback)
+    stop_routing_on_interrupt(routing)
     params = _search_parameters(fss.Value(first_solution), lsm.Value(metaheuristic),
                                 time_limit, solution_limit)
     if init is not None:
@@ -84,9 +86,11 @@ def ortools(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gene
         routing.CloseModelWithParameters(params)
         start = routing.ReadAssignmentFromRoutes([[manager.NodeToIndex(int(v)) for v in t[1:]]],
                                                  True)
-        solution = routing.SolveFromAssignmentWithParameters(start, params)
+        with shield():
+            solution = routing.SolveFromAssignmentWithParameters(start, params)
     else:
-        solution = routing.SolveWithParameters(params)
+        with shield():
+            solution = routing.SolveWithParameters(params)
     code = routing.status()
     if solution is None:
         return Outcome((), Status.FAILED, message=f"OR-Tools routing status {code}: no tour")
@@ -191,8 +195,10 @@ def ortools_sparse(problem: SparseProblem, *, init=None, time_limit=None,
                                 time_limit, solution_limit)
     routing.CloseModelWithParameters(params)
     first = routing.ReadAssignmentFromRoutes([[n2i[int(v)] for v in t0[1:]]], True)
-    solution = None if first is None else routing.SolveFromAssignmentWithParameters(
-        first, params)
+    stop_routing_on_interrupt(routing)
+    with shield():
+        solution = None if first is None else routing.SolveFromAssignmentWithParameters(
+            first, params)
     code = routing.status()
     if solution is None:
         return Outcome((), Status.FAILED, message=f"{note}OR-Tools routing status {code}: no "

@@ -6,12 +6,14 @@ User mistakes (bad maps, files, names, values) end with one line on stderr and e
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 
 import solvers
 from htetran_opt import __version__
 from htetran_opt.errors import HtetranError
+from solvers import stop
 
 USER_ERRORS: tuple[type[BaseException], ...] = (HtetranError, solvers.SolverError)
 try:  # the trajectory package has its own root exception
@@ -67,16 +69,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.progress = Progress(getattr(args, "quiet", False))
+    from htetran_opt.cli import interrupts
+
     try:
-        return _command_module(args.command).run(args)
-    except USER_ERRORS as exc:
+        with interrupts.installed():
+            try:
+                return _command_module(args.command).run(args)
+            except USER_ERRORS as exc:
+                if stop.requested() is not None:  # a search cut short by the interrupt
+                    raise stop.Interrupted(stop.requested()) from None
+                args.progress.finish(failed=True)
+                print(f"htetran-opt: error: {exc}", file=sys.stderr)
+                return 2
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", None) or stop.requested() or signal.SIGINT
         args.progress.finish(failed=True)
-        print(f"htetran-opt: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        args.progress.finish(failed=True)
-        print("htetran-opt: interrupted", file=sys.stderr)
-        return 130
+        print(f"htetran-opt: interrupted ({signal.Signals(signum).name}); earlier outputs "
+              "are left as they were", file=sys.stderr)
+        return interrupts.exit_code(signum)
 
 
 if __name__ == "__main__":

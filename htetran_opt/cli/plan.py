@@ -12,7 +12,7 @@ from htetran_opt.cli.export import (
     parse_formats,
     summary_lines,
 )
-from htetran_opt.files.outdir import write_all
+from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
 from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
@@ -74,7 +74,8 @@ def _write_outputs(args, result, doc, extra=None):
         "plan.png": lambda p: render_plan(result, p),
         **(extra or {}),
     }
-    return write_all(args.out, writers)
+    # trajectory files of an earlier plan in the same folder go with the plan.json they belong to
+    return write_all(args.out, writers, remove=stale_outputs(args.out, writers))
 
 
 def _summary(doc: dict, written) -> None:

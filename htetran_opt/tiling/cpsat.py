@@ -22,9 +22,11 @@ import time
 import numpy as np
 
 from htetran_opt.errors import TilingError
+from htetran_opt.limits import seed32
 from htetran_opt.maps.workspace import Workspace
 from htetran_opt.model.lattice import MORPHOLOGIES
 from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
+from solvers.stop import shield
 
 
 def _neighbour_pairs(mask: np.ndarray, nx: int) -> tuple[np.ndarray, np.ndarray]:
@@ -124,11 +126,13 @@ def _solve(model, x, time_limit, seed, workers):
     params = solver.parameters
     params.max_deterministic_time = float(time_limit)
     params.max_time_in_seconds = 3.0 * float(time_limit) + 10.0
-    params.random_seed = int(seed)
+    params.random_seed = seed32(seed)  # CP-SAT takes a 31-bit seed
     params.num_workers = int(workers)
     params.interleave_search = int(workers) > 1
+    params.catch_sigint_signal = False  # Ctrl-C stops the search through the shield
     t0 = time.perf_counter()
-    status = solver.Solve(model)
+    with shield(solver.StopSearch):
+        status = solver.Solve(model)
     wall = time.perf_counter() - t0
     info = {
         "status": solver.StatusName(status),

@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import OptionError
 from ..problem import Problem
 from ..result import Outcome, Status
 
@@ -52,20 +51,6 @@ def load_policy(path: str | Path):
         _CACHE.clear()
         _CACHE[key] = (cfg, policy)
     return cfg, policy
-
-
-def _check(decode, samples, augment, threads, temperature) -> None:
-    if decode not in DECODES:
-        raise OptionError(f"decode: expected one of {', '.join(DECODES)}, got {decode!r}")
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise OptionError(f"samples: expected a positive integer, got {samples!r}")
-    if not isinstance(augment, (bool, np.bool_)):
-        raise OptionError(f"augment: expected True or False, got {augment!r}")
-    if isinstance(temperature, bool) or not isinstance(temperature, (int, float)) or not (
-            0 < temperature < math.inf):
-        raise OptionError(f"temperature: expected a positive number, got {temperature!r}")
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise OptionError(f"threads: expected a positive integer, got {threads!r}")
 
 
 def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
@@ -135,7 +120,6 @@ def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gener
 
     from .checkpoint import DEFAULT_WEIGHTS
 
-    _check(decode, samples, augment, threads, temperature)
     path = Path(weights) if weights is not None else DEFAULT_WEIGHTS
     t0 = time.perf_counter()
     _, policy = load_policy(path)
