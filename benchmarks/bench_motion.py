@@ -23,7 +23,7 @@ from htetran_opt.bench import measure
 from htetran_opt.files.motion_doc import trajectory_section
 from htetran_opt.instances import office_floor
 from htetran_opt.motion import plan_motion
-from htetran_opt.planning.pipeline import DEFAULT_SOLVER
+from htetran_opt.planning.params import DEFAULT_SOLVER
 
 MAPS = ("scenario1", "scenario2", "testbed")
 
@@ -34,11 +34,11 @@ def timed(fn):
 
 
 def row(name, p, mode, wall, m):
-    s = trajectory_section(m, p.cost)
+    s = trajectory_section(m, p.cost.to_dict())
     return (f"| {name} | {len(p.tiles)} | {mode} | {s['time_s']:.1f} | {s['energy_J']:.1f} | "
             f"{s['translation_J']:.1f} | {s['transformation_J']:.1f} | {s['orientation_J']:.1f} | "
             f"{s['segments_blended']}/{s['segments_total']} | {s['segments_fallback']} | "
-            f"{p.cost['total']:.2f} | {1000 * wall:.0f} |")
+            f"{p.cost.total:.2f} | {1000 * wall:.0f} |")
 
 
 def main() -> None:

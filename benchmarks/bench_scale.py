@@ -34,13 +34,14 @@ def run_one(spec: str, seed: int, solver: str) -> dict:
     from htetran_opt.maps import load_map
     from htetran_opt.model.robot import load_robot
     from htetran_opt.motion import plan_motion
+    from htetran_opt.planning.params import PlanParams
     from htetran_opt.planning.pipeline import plan
 
     robot = load_robot()
     t0 = time.perf_counter()
     ws = (office_floor(seed, int(spec), robot.cell_size_m) if spec.isdigit()
           else load_map(spec, robot.cell_size_m))
-    p = plan(ws, robot, solver=solver, seed=seed)
+    p = plan(ws, robot, PlanParams(solver=solver, seed=seed))
     t_plan = time.perf_counter() - t0
     t1 = time.perf_counter()
     motion = plan_motion(p)
@@ -60,10 +61,10 @@ def run_one(spec: str, seed: int, solver: str) -> dict:
         "t_tiling": p.timings_s.get("tiling", 0.0), "t_costs": p.timings_s.get("costs", 0.0),
         "t_tour": p.timings_s.get("tour", 0.0), "t_routing": p.timings_s.get("routing", 0.0),
         "t_plan": t_plan, "t_trajectory": t_traj, "t_export_csv": t_export,
-        "t_total": time.perf_counter() - t0, "cost": p.cost["total"],
+        "t_total": time.perf_counter() - t0, "cost": p.cost.total,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
         "trajectory_energy_J": float(sum(t.report.energy_J for t in motion.tours)),
-        "ok": bool(np.isfinite(p.cost["total"])),
+        "ok": bool(np.isfinite(p.cost.total)),
     }
 
 
@@ -73,14 +74,15 @@ def savings(spec: str, seed: int, solver: str) -> dict:
     from htetran_opt.maps import load_map
     from htetran_opt.model.energy import EnergyModel
     from htetran_opt.model.robot import load_robot
+    from htetran_opt.planning.params import PlanParams
     from htetran_opt.planning.pipeline import _region_tour, plan
     from htetran_opt.planning.travel import travel_lengths
 
     robot = load_robot()
     ws = (office_floor(seed, int(spec), robot.cell_size_m) if spec.isdigit()
           else load_map(spec, robot.cell_size_m))
-    geo = plan(ws, robot, solver=solver, seed=seed)
-    straight = plan(ws, robot, solver=solver, seed=seed, travel="straight")
+    geo = plan(ws, robot, PlanParams(solver=solver, seed=seed))
+    straight = plan(ws, robot, PlanParams(solver=solver, seed=seed, travel="straight"))
     model = EnergyModel.build(robot, "paper")
     driven = 0.0
     for tour in straight.tours:
@@ -95,12 +97,12 @@ def savings(spec: str, seed: int, solver: str) -> dict:
         result = type("R", (), {"order": [local[g] for g in tour.order]})
         _, c = _region_tour(ws, model, straight.tiles, index, tour.region, result, lengths,
                             straight.closed)
-        driven += c["total"]
-    posed = plan(ws, robot, solver=solver, seed=seed, pose_choice=True)
+        driven += c.total
+    posed = plan(ws, robot, PlanParams(solver=solver, seed=seed, pose_choice=True))
     return {
         "map": spec, "tiles": len(geo.tiles),
-        "straight_planned_cost": straight.cost["total"], "straight_driven_cost": driven,
-        "geodesic_cost": geo.cost["total"], "posed_cost": posed.cost["total"],
+        "straight_planned_cost": straight.cost.total, "straight_driven_cost": driven,
+        "geodesic_cost": geo.cost.total, "posed_cost": posed.cost.total,
     }
 
 

@@ -162,16 +162,17 @@ def test_ray_matches_local_pool(tiny):
 def test_plan_on_tiling_is_the_pipeline(robot, tmp_path):
     """The bench's shared-tiling plan equals the pipeline's own plan."""
     from htetran_opt.maps.workspace import from_text
+    from htetran_opt.planning.params import PlanParams
     from htetran_opt.planning.pipeline import plan
     from htetran_opt.tiling import tile
 
     ws = from_text(ROOM, robot.cell_size_m, name="room")
-    ref = plan(ws, robot, solver="nearest+oropt", seed=3, time_limit=2.0)
+    ref = plan(ws, robot, PlanParams(solver="nearest+oropt", seed=3, time_limit=2.0))
     tiling = tile(ws, "auto", time_limit=5.0, seed=3)
     got = plan_on_tiling(tiling, robot, Config("nearest+oropt", time_limit=2.0), 3)
     assert got.tiling is tiling
     assert got.order == ref.order
-    assert got.cost == pytest.approx(ref.cost)
+    assert got.cost.to_dict() == pytest.approx(ref.cost.to_dict())
     with_opts = plan_on_tiling(tiling, robot, Config("oropt", (("segment_max", 1),),
                                                      time_limit=2.0), 3)
     res = [t.result for t in with_opts.tours if t.result is not None]

@@ -14,6 +14,7 @@ from htetran_opt.maps.workspace import Workspace, from_text
 from htetran_opt.model.energy import wrap_angle
 from htetran_opt.model.lattice import MORPHOLOGIES, Placement, vertex, wedge_centroid
 from htetran_opt.model.morphology import orientation_levers, servo_angles_rad, transformation_table
+from htetran_opt.planning.params import PlanParams
 from htetran_opt.planning.pipeline import plan
 
 # DESIGN §3 table, degrees; as servo values of the default ranges (h1 in [90, 270]).
@@ -54,7 +55,7 @@ def test_pose_places_the_blocks_of_every_placement(robot, shape, rotation):
 
 def small_plan(robot, text, *, closed=True, tiling="backtrack"):
     ws = from_text(text, robot.cell_size_m, name="t", origin=(0.5, 0.25))
-    return plan(ws, robot, tiling_method=tiling, closed=closed)
+    return plan(ws, robot, PlanParams(tiling=tiling, closed=closed))
 
 
 ROOM = """\
@@ -259,7 +260,7 @@ def test_accepted_blends_never_overlap_obstacles(robot):
     from htetran_opt.maps import load_map
 
     ws = load_map("scenario1", robot.cell_size_m)
-    p = plan(ws, robot, tiling_method="backtrack")
+    p = plan(ws, robot, PlanParams(tiling="backtrack"))
     motion = mo.plan_motion(p, mode="blended")
     (tour,) = motion.tours
     traj = tour.trajectory
@@ -318,7 +319,7 @@ def test_separate_regions_are_separate_trajectories(robot):
         assert tour.trajectory.segments[0].t_start == 0.0
         assert tour.trajectory.q0 == pytest.approx(q[tour.tiles[0]])
         assert tour.records[-1]["to"] == tour.tiles[0]
-    assert mo.export_names(motion, "rosbag") == ["trajectory.bag", "trajectory_region1.bag"]
+    assert mo.export_names(motion, "rosbag") == ["trajectory_bag", "trajectory_region1_bag"]
     tot = motion.totals()
     assert tot["time_s"] == pytest.approx(sum(t.report.time_s for t in motion.tours))
     assert tot["energy_J"] == pytest.approx(sum(t.report.energy_J for t in motion.tours))
@@ -354,7 +355,7 @@ def test_routed_moves_pass_their_via_points(robot, room_plan):
 
 def test_single_tile_region_has_no_segments(robot):
     ws = Workspace(np.ones((1, 1, 4), dtype=bool), robot.cell_size_m, name="one")
-    p = plan(ws, robot, tiling_method="backtrack")
+    p = plan(ws, robot, PlanParams(tiling="backtrack"))
     m = mo.plan_motion(p, mode="blended")
     assert m.tours[0].n_segments == 0 and m.totals()["energy_J"] == 0.0
     assert len(m.samples(100.0)[0]) == 1

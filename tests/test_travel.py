@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from htetran_opt import load_robot, plan
+from htetran_opt import PlanParams, load_robot, plan
 from htetran_opt.maps.workspace import from_text
 from htetran_opt.planning.travel import points_clear, polyline_length, segments_clear, string_pull
 
@@ -56,7 +56,7 @@ def test_string_pulled_path_is_clear_and_no_longer():
 def test_no_move_of_a_plan_crosses_an_obstacle(tmp_path, solver):
     robot = load_robot()
     ws = from_text(TWO_ROOMS, robot.cell_size_m)
-    p = plan(ws, robot, solver=solver, tiling_method="cpsat", travel="geodesic")
+    p = plan(ws, robot, PlanParams(solver=solver, tiling="cpsat", travel="geodesic"))
     for m in p.moves:
         pts = (np.array([p.tiles.xy[m.src], p.tiles.xy[m.dst]]) if m.path is None
                else m.path)
@@ -64,7 +64,7 @@ def test_no_move_of_a_plan_crosses_an_obstacle(tmp_path, solver):
         assert all(_brute_segment_clear(ws, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
         assert m.length_m >= m.straight_m - 1e-9
     # the straight-line plan of the same tiling drives through the wall somewhere
-    s = plan(ws, robot, solver=solver, tiling_method="cpsat", travel="straight")
+    s = plan(ws, robot, PlanParams(solver=solver, tiling="cpsat", travel="straight"))
     crossing = [m for m in s.moves if not _brute_segment_clear(
         ws, s.tiles.xy[m.src], s.tiles.xy[m.dst])]
     assert all(m.path is None for m in s.moves)
@@ -74,15 +74,15 @@ def test_no_move_of_a_plan_crosses_an_obstacle(tmp_path, solver):
 def test_reported_cost_uses_driven_lengths():
     robot = load_robot()
     ws = from_text(TWO_ROOMS, robot.cell_size_m)
-    p = plan(ws, robot, tiling_method="cpsat")
+    p = plan(ws, robot, PlanParams(tiling="cpsat"))
     from htetran_opt.model.energy import EnergyModel
 
     model = EnergyModel.build(robot, "paper")
     order = list(p.order)
-    straight = model.breakdown(p.tiles, order, True)["translation"]
+    straight = model.breakdown(p.tiles, order, True).translation
     factors = [m.length_m / m.straight_m for m in p.moves]
-    driven = model.breakdown(p.tiles, order, True, factors)["translation"]
-    assert p.cost["translation"] == pytest.approx(driven)
+    driven = model.breakdown(p.tiles, order, True, factors).translation
+    assert p.cost.translation == pytest.approx(driven)
     assert driven > straight
 
 
@@ -92,9 +92,9 @@ def test_pose_choice_never_costs_more_and_keeps_footprints():
         from htetran_opt import load_map
 
         ws = load_map(name, robot.cell_size_m)
-        fixed = plan(ws, robot, tiling_time_limit=1.0)
-        posed = plan(ws, robot, pose_choice=True, tiling_time_limit=1.0)
-        assert posed.cost["total"] <= fixed.cost["total"] + 1e-9
+        fixed = plan(ws, robot, PlanParams(tiling_time_limit=1.0))
+        posed = plan(ws, robot, PlanParams(pose_choice=True, tiling_time_limit=1.0))
+        assert posed.cost.total <= fixed.cost.total + 1e-9
         # same footprints, possibly other configurations
         assert sorted(map(tuple, np.sort(fixed.tiling.wedges, axis=1))) == sorted(
             map(tuple, np.sort(posed.tiling.wedges, axis=1)))
@@ -108,8 +108,8 @@ def test_multi_region_plan(tmp_path):
     ws = from_text("..#..\n..#..\n", robot.cell_size_m)
     p = plan(ws, robot)
     assert len(p.tours) == 2 and sorted(p.order) == list(range(len(p.tiles)))
-    assert p.cost["total"] == pytest.approx(sum(
-        plan(from_text(t, robot.cell_size_m), robot).cost["total"] for t in ("..\n..\n",) * 2))
+    assert p.cost.total == pytest.approx(sum(
+        plan(from_text(t, robot.cell_size_m), robot).cost.total for t in ("..\n..\n",) * 2))
 
 
 def test_best_configs_matches_brute_force():
@@ -134,9 +134,9 @@ def test_best_configs_matches_brute_force():
         best = np.inf
         for pick in itertools.product(*(options[i] for i in order)):
             seq = list(pick)
-            best = min(best, model.breakdown(alt, seq, closed)["total"])
+            best = min(best, model.breakdown(alt, seq, closed).total)
         assert total == pytest.approx(best)
-        assert model.breakdown(alt, list(chosen), closed)["total"] == pytest.approx(best)
+        assert model.breakdown(alt, list(chosen), closed).total == pytest.approx(best)
         assert all(owner[c] == i for c, i in zip(chosen, order, strict=True))
     assert all(owner[base[i]] == i for i in range(len(t)))
 
@@ -146,9 +146,9 @@ def test_sparse_regions_plan_valid_tours(monkeypatch):
 
     robot = load_robot()
     ws = from_text(TWO_ROOMS, robot.cell_size_m)
-    dense = plan(ws, robot, tiling_method="cpsat")
+    dense = plan(ws, robot, PlanParams(tiling="cpsat"))
     monkeypatch.setattr(pipeline, "DENSE_MAX_TILES", 10)
-    sparse = plan(ws, robot, tiling_method="cpsat")
+    sparse = plan(ws, robot, PlanParams(tiling="cpsat"))
     assert sparse.tours[0].result.solver == "nearest+oropt"
     assert sorted(sparse.order) == list(range(len(sparse.tiles)))
     for m in sparse.moves:
@@ -156,6 +156,6 @@ def test_sparse_regions_plan_valid_tours(monkeypatch):
                else m.path)
         assert all(_brute_segment_clear(ws, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
     # candidate lists make a weaker but comparable neighbourhood
-    assert sparse.cost["total"] <= 1.25 * dense.cost["total"]
+    assert sparse.cost.total <= 1.25 * dense.cost.total
     with pytest.raises(Exception, match="pose choice needs a dense cost matrix"):
-        plan(ws, robot, tiling_method="cpsat", pose_choice=True)
+        plan(ws, robot, PlanParams(tiling="cpsat", pose_choice=True))

@@ -98,16 +98,12 @@ def build_workspace(source: str, seed: int, cell_size_m: float):
 
 def plan_on_tiling(tiling, robot, config: Config, seed: int, *, solver: str | None = None,
                    capture: list | None = None):
-    """:func:`htetran_opt.planning.pipeline.plan` on a given tiling, with the suite's solver
-    options; each region's solver problem is appended to ``capture`` when given (for lower
-    bounds)."""
+    """:func:`htetran_opt.planning.pipeline.plan` on a given tiling with the run's parameters
+    (``config.plan_params(seed)``; ``solver`` replaces its solver and options); each region's
+    solver problem is appended to ``capture`` when given (for lower bounds)."""
     from htetran_opt.planning.pipeline import plan
 
-    return plan(tiling.workspace, robot, solver=solver or config.solver,
-                profile=config.profile, tiling_method=config.tiling, seed=seed,
-                time_limit=config.time_limit, tiling_time_limit=config.tiling_time_limit,
-                closed=config.closed, travel=config.travel, tiling=tiling,
-                solver_options=config.options_dict if solver is None else {},
+    return plan(tiling.workspace, robot, config.plan_params(seed, solver), tiling=tiling,
                 problem_hook=None if capture is None else capture.append)
 
 
@@ -356,9 +352,9 @@ def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
     out = {
         "n": len(plan.tiles), "regions": len(plan.tours), "tiling_id": instance.get("hash"),
         "uncovered_share": _uncovered_share(plan),
-        "cost": plan.cost["total"], "cost_translation": plan.cost["translation"],
-        "cost_transformation": plan.cost["transformation"],
-        "cost_orientation": plan.cost["orientation"],
+        "cost": plan.cost.total, "cost_translation": plan.cost.translation,
+        "cost_transformation": plan.cost.transformation,
+        "cost_orientation": plan.cost.orientation,
         "path_length_m": path_length(plan),
         "compute_time_s": float(sum(r.wall_time_s for r in results)),
         "tiling_time_s": instance.get("tiling_time_s"),

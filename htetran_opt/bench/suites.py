@@ -19,14 +19,15 @@ from __future__ import annotations
 import json
 import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import solvers
 from htetran_opt.errors import HtetranError
 from htetran_opt.maps.builtin import DEFAULT_MAPS
-from htetran_opt.model.morphology import PROFILES
+from htetran_opt.planning.params import ParamsError, PlanParams
+from htetran_opt.planning.params import check_solver as _check_solver_name
 
 PAPER_MAPS = ("scenario1", "scenario2", "testbed")
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
@@ -38,8 +39,6 @@ DEFAULT_TIME_LIMIT = 10.0
 GENERATED_SIZES = (20, 50, 100)
 GENERATORS = ("random_room", "office_floor")
 DEFAULT_MAX_N = 200
-TILINGS = ("auto", "backtrack", "cpsat", "coverage")
-MOTION_MODES = ("sequential", "blended")
 
 
 class SuiteError(HtetranError):
@@ -47,25 +46,44 @@ class SuiteError(HtetranError):
 
 
 @dataclass(frozen=True)
-class Config:
-    """Everything a run needs besides its map and seed (the resolved configuration)."""
+class Config(PlanParams):
+    """Everything a run needs besides its map and seed (the resolved configuration): the plan
+    parameters (:class:`PlanParams`; the run's seed replaces ``seed``) and what the bench adds.
+    A suite file's keys are these field names (``Config.from_mapping``)."""
 
-    solver: str
-    options: tuple[tuple[str, Any], ...] = ()  # solver options, sorted by name
     time_limit: float | None = DEFAULT_TIME_LIMIT  # per solver stage [s]
-    profile: str = "paper"
-    tiling: str = "auto"
-    tiling_time_limit: float = 5.0
     tiling_seed: int | None = None  # None: the run's seed (as ``htetran-opt plan --seed``)
-    travel: str = "geodesic"
-    closed: bool = True
     robot: str | None = None  # robot TOML path, None = built-in
-    motion: str = "sequential"  # trajectory mode for energy and time
     bound_time_limit: float = 60.0  # for the lower bound from solvers.bounds
+
+    def __post_init__(self):
+        super().__post_init__()
+        try:
+            value = tiling_seed_value(self.tiling_seed, "tiling_seed")
+        except SuiteError as exc:
+            raise ParamsError("tiling_seed", str(exc).split(": ", 1)[1]) from None
+        object.__setattr__(self, "tiling_seed", value)
+        if self.robot is not None and not isinstance(self.robot, str):
+            raise ParamsError("robot", f"expected a robot TOML path, got {self.robot!r}")
+        b = self.bound_time_limit
+        if isinstance(b, bool) or not isinstance(b, int | float) or not (
+                math.isfinite(b) and b > 0):
+            raise ParamsError("bound_time_limit",
+                              f"expected a positive number of seconds, got {b!r}")
+        object.__setattr__(self, "bound_time_limit", float(b))
+
+    def plan_params(self, seed: int, solver: str | None = None) -> PlanParams:
+        """The :class:`PlanParams` of a run with this seed (``solver`` replaces the run's
+        solver and drops its options)."""
+        values = {f.name: getattr(self, f.name) for f in fields(PlanParams)}
+        values["seed"] = seed
+        if solver is not None:
+            values.update(solver=solver, options=())
+        return PlanParams(**values)
 
     @property
     def options_dict(self) -> dict[str, Any]:
-        return dict(self.options)
+        return self.solver_options
 
     def options_json(self) -> str:
         return json.dumps(self.options_dict, sort_keys=True)
@@ -156,7 +174,7 @@ def check_generator(source: str, where: str) -> None:
 
 def check_solver(name: str, where: str) -> None:
     try:
-        solvers.api.parse_chain(name)
+        _check_solver_name(name)
     except solvers.SolverError as exc:
         raise SuiteError(f"{where}: {exc}") from None
 
@@ -213,18 +231,25 @@ def _map_label(source: str) -> str:
 
 
 def expand(name: str, kind: str, maps: list[MapSpec], solver_names: list[str],
-           seeds: list[int], base: Config, options: dict[str, dict] | None = None,
-           source: str = "", start: int = 0) -> list[RunSpec]:
-    """Map × solver × seed runs (in that nesting order)."""
+           seeds: list[int], base: dict[str, Any], options: dict[str, dict] | None = None,
+           source: str = "", start: int = 0, where: str = "") -> list[RunSpec]:
+    """Map × solver × seed runs (in that nesting order); ``base`` holds the :class:`Config`
+    keys every run shares (checked here, errors name ``where``)."""
     options = options or {}
+    configs = []
+    for s in solver_names:
+        opts = {}
+        for stage in s.split("+"):  # per-solver options apply to every chain containing it
+            opts.update(options.get(stage.strip(), {}))
+        opts.update(options.get(s, {}))
+        try:
+            configs.append(Config.from_mapping({**base, "solver": s, "options": opts},
+                                               where or name or "suite"))
+        except ParamsError as exc:
+            raise SuiteError(str(exc)) from None
     runs = []
     for m in maps:
-        for s in solver_names:
-            opts = {}
-            for stage in s.split("+"):  # per-solver options apply to every chain containing it
-                opts.update(options.get(stage.strip(), {}))
-            opts.update(options.get(s, {}))
-            cfg = replace(base, solver=s, options=tuple(sorted(opts.items())))
+        for cfg in configs:
             for seed in seeds:
                 runs.append(RunSpec(start + len(runs), m, int(seed), cfg))
     return runs
@@ -245,7 +270,7 @@ def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: in
                                                                           "--time-limit")
     if tiling_seed == "default":  # paper: one tiling per map (as the paper); else per run
         tiling_seed = PAPER_TILING_SEED if name == "paper" else None
-    base = Config(solver="", time_limit=tl, profile=profile, tiling_seed=tiling_seed)
+    base = {"time_limit": tl, "profile": profile, "tiling_seed": tiling_seed}
     if name == "paper":
         names = solver_names or default_paper_solvers()
         maps = [MapSpec(m, m) for m in PAPER_MAPS]
@@ -319,6 +344,9 @@ _TOP_KEYS = {"name", "kind", "maps", "tsplib_dir", "max_n", "solvers", "seeds", 
              "profile", "tiling", "tiling_time_limit", "tiling_seed", "travel", "closed",
              "robot", "motion", "bound_time_limit", "options", "group"}
 _GROUP_KEYS = _TOP_KEYS - {"name", "kind", "group", "tsplib_dir", "max_n"}
+#: Suite keys that are :class:`Config` fields (the rest say what to run).
+_CONFIG_KEYS = ("time_limit", "profile", "tiling", "tiling_time_limit", "tiling_seed", "travel",
+                "closed", "robot", "motion", "bound_time_limit")
 
 
 def load_suite_file(path: str | Path, *, solver_names: list[str] | None = None,
@@ -422,37 +450,15 @@ def _expand_spec(spec: dict, where: str, base_dir: Path, kind: str, start: int) 
     for s in names:
         check_solver(s, where)
     seeds = seed_list(spec.get("seeds", DEFAULT_SEEDS), f"{where}: seeds")
-    tl = _time_limit(spec.get("time_limit", DEFAULT_TIME_LIMIT), f"{where}: time_limit")
-    profile = get("profile", str, "paper")
-    if profile not in PROFILES:
-        raise SuiteError(f"{where}: profile: expected one of {', '.join(PROFILES)}, "
-                         f"got {profile!r}")
-    tiling = get("tiling", str, "auto")
-    if tiling not in TILINGS:
-        raise SuiteError(f"{where}: tiling: expected one of {', '.join(TILINGS)}, "
-                         f"got {tiling!r}")
-    travel = get("travel", str, "geodesic")
-    if travel not in ("geodesic", "straight"):
-        raise SuiteError(f"{where}: travel: expected 'geodesic' or 'straight', got {travel!r}")
-    motion = get("motion", str, "sequential")
-    if motion not in MOTION_MODES:
-        raise SuiteError(f"{where}: motion: expected one of {', '.join(MOTION_MODES)}, "
-                         f"got {motion!r}")
-    ttl = _time_limit(spec.get("tiling_time_limit", 5.0), f"{where}: tiling_time_limit")
-    tiling_seed = tiling_seed_value(spec.get("tiling_seed", "run"), f"{where}: tiling_seed")
-    btl = _time_limit(spec.get("bound_time_limit", 60.0), f"{where}: bound_time_limit")
-    closed = get("closed", bool, True)
-    robot = get("robot", str, None)
-    if robot is not None and not Path(robot).is_absolute():
-        robot = str(base_dir / robot)
+    base = {k: spec[k] for k in _CONFIG_KEYS if k in spec}
+    robot = base.get("robot")
+    if isinstance(robot, str) and not Path(robot).is_absolute():
+        base["robot"] = str(base_dir / robot)
     options = get("options", dict, {})
     for k, v in options.items():
         if not isinstance(v, dict):
             raise SuiteError(f"{where}: options.{k}: expected a table of solver options")
-    base = Config(solver="", time_limit=tl, profile=profile, tiling=tiling,
-                  tiling_time_limit=ttl or 5.0, tiling_seed=tiling_seed, travel=travel,
-                  closed=closed, robot=robot, motion=motion, bound_time_limit=btl or 60.0)
-    return expand("", kind, maps, names, seeds, base, options, start=start)
+    return expand("", kind, maps, names, seeds, base, options, start=start, where=where)
 
 
 def _typename(types) -> str:

@@ -14,22 +14,26 @@ from pathlib import Path
 
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import write_all
+from htetran_opt.files.trajectory_files import export_writers
+from htetran_opt.planning.params import EXPORT_FORMATS, MOTION_MODES
 
-FORMATS = ("csv", "json", "rosbag")
+FORMATS = EXPORT_FORMATS
 
 
 def add_motion_options(p, *, export_flag: str | None = "--export") -> None:
     """Trajectory options of ``plan`` (``export_flag`` ``--export``) and ``export``."""
     if export_flag is not None:
         p.add_argument(export_flag, default=None, metavar="FORMATS",
-                       help="write the trajectory too: comma-separated csv,json,rosbag")
+                       help="write the trajectory too: comma-separated "
+                            f"{','.join(FORMATS)} (default: none)")
     p.add_argument("--rate", type=float, default=100.0,
                    help="export sample rate [Hz] (default 100)")
-    p.add_argument("--mode", default="sequential", choices=("sequential", "blended"),
-                   help="sequential: shape change, turn, translation in turn (the paper); "
-                        "blended: all at once where the swept footprint stays free")
+    p.add_argument("--mode", default="sequential", choices=MOTION_MODES,
+                   help="sequential (default): shape change, turn, translation in turn (the "
+                        "paper); blended: all at once where the swept footprint stays free")
     p.add_argument("--speed", type=float, default=1.0,
-                   help="speed in (0, 1]: 1 is time-optimal, less stretches every phase")
+                   help="speed in (0, 1]: 1 (default) is time-optimal, less stretches every "
+                        "phase")
 
 
 def parse_formats(text: str | None, flag: str = "--export") -> list[str]:
@@ -58,26 +62,6 @@ def check_motion_args(args) -> None:
         raise HtetranError(f"--rate must be a sample rate > 0 Hz, got {rate:g}")
     if not (math.isfinite(speed) and 0 < speed <= 1):
         raise HtetranError(f"--speed must be in (0, 1], got {speed:g}")
-
-
-def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
-    """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
-    import trajectories as tj
-    from htetran_opt.motion.assemble import export_names
-
-    cache: dict[int, object] = {}
-
-    def samples(i: int):
-        if i not in cache:
-            cache[i] = motion.tours[i].trajectory.sample(rate_hz)
-        return cache[i]
-
-    writers = {}
-    for fmt in formats:
-        for i, name in enumerate(export_names(motion, fmt)):
-            writers[name] = (lambda p, i=i, fmt=fmt:
-                             tj.export(samples(i), p, fmt, frame_id=frame_id))
-    return writers
 
 
 def summary_lines(traj: dict) -> list[str]:

@@ -12,60 +12,113 @@ from htetran_opt.cli.export import (
     parse_formats,
     summary_lines,
 )
+from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
 from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
-from htetran_opt.model.morphology import PROFILES
 from htetran_opt.model.robot import load_robot
 from htetran_opt.motion.assemble import plan_motion
+from htetran_opt.planning.params import (
+    PROFILES,
+    TILING_METHODS,
+    TRAVEL_MODES,
+    ParamsError,
+    PlanParams,
+)
 from htetran_opt.planning.pipeline import plan
+
+#: The flag of each plan parameter, for error messages that name what the user typed.
+FLAGS = {"solver": "--solver", "profile": "--profile", "tiling": "--tiling", "seed": "--seed",
+         "time_limit": "--time-limit", "closed": "--open", "travel": "--travel",
+         "pose_choice": "--poses", "motion": "--mode", "speed": "--speed"}
 
 
 def add_parser(sub) -> None:
+    d = PlanParams()
     p = sub.add_parser("plan", help="plan complete coverage of a map",
-                       description="Tile a map, order the tiles with a solver, write plan.json "
-                                   "and plan.png.")
+                       description="Tile a map, order the tiles with a solver, time the tours, "
+                                   "write plan.json and plan.png (and trajectory files).")
     p.add_argument("map", nargs="?", default=None,
                    help=f"built-in map ({', '.join(DEFAULT_MAPS)}; default {DEFAULT_MAP}), a "
                         ".txt text map, a ROS .yaml map or a .npy array")
-    p.add_argument("--solver", default="nearest+oropt", help="solver or chain (see 'solvers')")
-    p.add_argument("--profile", default="paper", choices=PROFILES)
-    p.add_argument("--tiling", default="auto", choices=("auto", "backtrack", "cpsat", "coverage"))
+    p.add_argument("--solver", default=d.solver,
+                   help=f"solver or chain, see 'htetran-opt solvers' (default {d.solver})")
+    p.add_argument("--profile", default=d.profile, choices=PROFILES,
+                   help=f"energy profile of the cost matrix (default {d.profile})")
+    p.add_argument("--tiling", default=d.tiling, choices=TILING_METHODS,
+                   help=f"tiling method (default {d.tiling}: exact CP-SAT per region where "
+                        "it can be, else maximum coverage)")
     p.add_argument("--robot", default=None, help="robot description TOML (default: built-in)")
     p.add_argument("--out", default="plan_out", help="output folder (default: plan_out)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--time-limit", type=float, default=None, help="solver time limit [s]")
-    p.add_argument("--open", action="store_true", help="open path instead of a closed tour")
-    p.add_argument("--travel", default="geodesic", choices=("geodesic", "straight"),
+    p.add_argument("--seed", type=int, default=d.seed,
+                   help=f"seed of the tiler and the solver (default {d.seed})")
+    p.add_argument("--time-limit", type=float, default=d.time_limit,
+                   help="solver time limit per stage [s] (default: each solver's own)")
+    p.add_argument("--open", action="store_true",
+                   help="open path instead of a closed tour (default: closed)")
+    p.add_argument("--travel", default=d.travel, choices=TRAVEL_MODES,
                    help="geodesic: price and route moves around obstacles (default); straight: "
                         "straight-line moves as in the paper")
     p.add_argument("--poses", action="store_true",
-                   help="choose every tile's configuration together with the order")
-    p.add_argument("--quiet", action="store_true")
+                   help="choose every tile's configuration together with the order "
+                        "(default: the tiler's)")
+    p.add_argument("--json", action="store_true",
+                   help="print a machine-readable summary (JSON) on stdout instead of text")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     add_motion_options(p)
+
+
+def params_from_args(args) -> PlanParams:
+    """The plan parameters of the command line; a bad value names its flag."""
+    try:
+        return PlanParams(solver=args.solver, profile=args.profile, tiling=args.tiling,
+                          seed=args.seed, time_limit=args.time_limit, closed=not args.open,
+                          travel=args.travel, pose_choice=args.poses, motion=args.mode,
+                          speed=args.speed)
+    except ParamsError as exc:
+        raise HtetranError(f"{FLAGS.get(exc.field, exc.field)}: {exc.reason}") from None
 
 
 def run(args) -> int:
     progress = args.progress
+    params = params_from_args(args)  # every choice checked before any long work
     args.export_formats = parse_formats(args.export)
     check_motion_args(args)
+    params.check_solver_options()
     robot = load_robot(args.robot)
     progress("reading map")
     ws = load_map(args.map, robot.cell_size_m)
-    result = plan(ws, robot, solver=args.solver, profile=args.profile, tiling_method=args.tiling,
-                  seed=args.seed, time_limit=args.time_limit, closed=not args.open,
-                  travel=args.travel, pose_choice=args.poses, progress=progress)
-    progress(f"trajectory ({args.mode})")
-    motion = plan_motion(result, mode=args.mode, speed=args.speed)
+    result = plan(ws, robot, params, progress=progress)
+    progress(f"trajectory ({params.motion})")
+    motion = plan_motion(result, mode=params.motion, speed=params.speed)
     progress("writing plan.json, plan.png" + "".join(f", {f}" for f in args.export_formats))
     files = export_writers(motion, args.export_formats, args.rate)
     doc = plan_to_dict(result, motion, export_files=list(files) if files else None,
                        export_rate_hz=args.rate if files else None)
     written = _write_outputs(args, result, doc, files)
     progress.finish()
-    _summary(doc, written)
+    if args.json:
+        print(json.dumps(summary_dict(doc, written)))
+    else:
+        _summary(doc, written)
     return 0
+
+
+def summary_dict(doc: dict, written) -> dict:
+    """The ``--json`` summary: the plan's headline figures and the files written."""
+    traj = doc.get("trajectory") or {}
+    keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
+            "idle_J", "mode", "speed")
+    return {
+        "map": doc["map"], "tiles": len(doc["tiles"]), "regions": len(doc["regions"]),
+        "free_wedges": doc["free_wedges"], "covered_wedges": doc["covered_wedges"],
+        "uncovered_share": doc["uncovered_share"], "solver": doc["solver"],
+        "profile": doc["profile"], "seed": doc["seed"], "closed": doc["closed"],
+        "travel": doc["travel"], "cost": doc["cost"], "order": doc["order"],
+        "trajectory": {k: traj[k] for k in keys if k in traj} or None,
+        "timings_s": doc["timings_s"], "files": [str(p) for p in written],
+    }
 
 
 def _write_outputs(args, result, doc, extra=None):

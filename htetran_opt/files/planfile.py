@@ -55,7 +55,7 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
             }
             for t in plan.tours
         ],
-        "cost": plan.cost,
+        "cost": plan.cost.to_dict(),
         "travel": plan.travel,
         "detours": [
             {"from": m.src, "to": m.dst, "straight_m": m.straight_m, "length_m": m.length_m,
@@ -74,7 +74,7 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
     if motion is not None:
         from htetran_opt.files.motion_doc import trajectory_section
 
-        doc["trajectory"] = trajectory_section(motion, plan.cost, free=ws.free,
+        doc["trajectory"] = trajectory_section(motion, plan.cost.to_dict(), free=ws.free,
                                                files=export_files, rate_hz=export_rate_hz)
     return doc
 

@@ -21,6 +21,39 @@ from htetran_opt.tiling.waypoints import Tiles
 TERMS = ("translation", "transformation", "orientation")
 
 
+@dataclass(frozen=True)
+class CostBreakdown:
+    """A tour's cost weight [kg·m] by term, and its total (plan.json ``cost``).
+
+    ``total`` is kept as summed, not recomputed: the plan's total is the sum of the region
+    totals. ``b["total"]`` reads like the plan.json object."""
+
+    translation: float = 0.0
+    transformation: float = 0.0
+    orientation: float = 0.0
+    total: float = 0.0
+
+    @classmethod
+    def of_terms(cls, translation: float, transformation: float,
+                 orientation: float) -> CostBreakdown:
+        return cls(float(translation), float(transformation), float(orientation),
+                   float(translation + transformation + orientation))
+
+    def __add__(self, other: CostBreakdown) -> CostBreakdown:
+        return CostBreakdown(self.translation + other.translation,
+                             self.transformation + other.transformation,
+                             self.orientation + other.orientation, self.total + other.total)
+
+    def __getitem__(self, term: str) -> float:
+        if term not in (*TERMS, "total"):
+            raise KeyError(term)
+        return getattr(self, term)
+
+    def to_dict(self) -> dict[str, float]:
+        """``{translation, transformation, orientation, total}`` in that order."""
+        return {t: getattr(self, t) for t in (*TERMS, "total")}
+
+
 def wrap_angle(a):
     """Wrap into [-π, π)."""
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
@@ -80,19 +113,17 @@ class EnergyModel:
         return out
 
     def breakdown(self, tiles: Tiles, order, closed: bool = True,
-                  factor=None) -> dict[str, float]:
+                  factor=None) -> CostBreakdown:
         """Per-term totals of a tour (closed) or path (open) through the tiles in ``order``.
 
         ``factor`` gives the translation scale of each move of the tour, in tour order."""
         order = np.asarray(order, dtype=np.int64)
         if len(order) == 0:
-            return {t: 0.0 for t in TERMS} | {"total": 0.0}
+            return CostBreakdown()
         if len(np.unique(order)) != len(order) or order.min() < 0 or order.max() >= len(tiles):
             raise HtetranError("order must list distinct tile indices")
         src, dst = order[:-1], order[1:]
         if closed and len(order) > 1:
             src, dst = np.append(src, order[-1]), np.append(dst, order[0])
         sums = self.terms(tiles, src, dst, factor).sum(axis=1)
-        out = {t: float(v) for t, v in zip(TERMS, sums, strict=True)}
-        out["total"] = float(sums.sum())
-        return out
+        return CostBreakdown(*(float(v) for v in sums), float(sums.sum()))

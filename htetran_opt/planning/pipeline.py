@@ -16,8 +16,13 @@ import numpy as np
 import solvers
 from htetran_opt.errors import HtetranError
 from htetran_opt.maps.workspace import Workspace
-from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
+from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
+    DEFAULT_SOLVER,
+    TRAVEL_MODES,
+    PlanParams,
+)
 from htetran_opt.planning.poses import alternatives, best_configs
 from htetran_opt.planning.sparse_costs import sparse_problem
 from htetran_opt.planning.travel import (
@@ -32,12 +37,8 @@ from htetran_opt.tiling.waypoints import Tiles, tiles_from_tiling
 
 log = logging.getLogger(__name__)
 
-DEFAULT_SOLVER = "nearest+oropt"
 #: Regions with more tiles than this are solved on sparse candidate lists (k nearest).
 DENSE_MAX_TILES = 2000
-
-
-TRAVEL_MODES = ("geodesic", "straight")
 
 
 @dataclass(frozen=True)
@@ -66,14 +67,17 @@ class Plan:
     robot: Robot
     tiling: Tiling
     tiles: Tiles
-    profile: str
-    solver: str
-    closed: bool
-    seed: int
     tours: tuple[RegionTour, ...]
-    cost: dict
+    cost: CostBreakdown  # of the tours as driven (routed moves), summed over the regions
     timings_s: dict = field(default_factory=dict)
-    travel: str = "geodesic"
+    params: PlanParams = field(default_factory=PlanParams)  # what the plan was made with
+
+    # the choices plan.json records, read from the parameters
+    profile = property(lambda self: self.params.profile)
+    solver = property(lambda self: self.params.solver)
+    closed = property(lambda self: self.params.closed)
+    seed = property(lambda self: self.params.seed)
+    travel = property(lambda self: self.params.travel)
 
     @property
     def order(self) -> tuple[int, ...]:
@@ -163,35 +167,33 @@ def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, .
     return tuple(moves)
 
 
-def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: str = "paper",
-         tiling_method: str = "auto", seed: int = 0, time_limit: float | None = None,
-         tiling_time_limit: float = 5.0, closed: bool = True, travel: str = "geodesic",
-         pose_choice: bool = False, tiling: Tiling | None = None,
-         solver_options: dict | None = None, problem_hook=None, progress=None) -> Plan:
-    """Plan complete coverage of ``ws``. ``progress(step: str)`` is called before each stage.
+def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
+         tiling: Tiling | None = None, problem_hook=None, progress=None) -> Plan:
+    """Plan complete coverage of ``ws`` with the choices in ``params`` (default
+    :class:`PlanParams`). ``progress(step: str)`` is called before each stage.
 
-    ``travel``: ``geodesic`` prices and routes moves around obstacles (``travel`` module);
-    ``straight`` uses straight-line moves as the paper does (moves may cross obstacles).
-    ``pose_choice``: choose each tile's configuration together with the order (``poses``).
     ``tiling``: tour this tiling of ``ws`` instead of tiling it (benchmarks share one tiling
-    between solvers). ``solver_options`` go to every ``solvers.solve`` call;
-    ``problem_hook(problem)`` sees each region's solver problem (e.g. to bound it).
+    between solvers). ``problem_hook(problem)`` sees each region's solver problem (e.g. to
+    bound it). The solver and its options are checked before any long work.
     """
-    if travel not in TRAVEL_MODES:
-        raise HtetranError(f"unknown travel mode {travel!r} (expected one of {TRAVEL_MODES})")
+    params = PlanParams() if params is None else params
+    if not isinstance(params, PlanParams):
+        raise TypeError(f"plan(): params must be a PlanParams, got {type(params).__name__}")
+    params.check_solver_options()
+    solver, profile, seed, closed = params.solver, params.profile, params.seed, params.closed
+    time_limit, travel, pose_choice = params.time_limit, params.travel, params.pose_choice
+    solver_options = params.solver_options
     step = progress or (lambda s: None)
     timings = {}
     t0 = time.perf_counter()
     if tiling is None:
         step("tiling")
-        tiling = tile(ws, tiling_method, time_limit=tiling_time_limit, seed=seed)
+        tiling = tile(ws, params.tiling, time_limit=params.tiling_time_limit, seed=seed)
     elif tiling.workspace is not ws:
         raise HtetranError("plan(): the given tiling belongs to another workspace")
-    solver_options = dict(solver_options or {})
     timings["tiling"] = time.perf_counter() - t0
     tiles = tiles_from_tiling(tiling)
     model = EnergyModel.build(robot, profile)
-    # validate the solver name and options before any long work
     chain = solvers.api.parse_chain(solver)
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
@@ -238,13 +240,11 @@ def plan(ws: Workspace, robot: Robot, *, solver: str = DEFAULT_SOLVER, profile: 
                                     closed)
             # the alternation prices detours from the original waypoints; keep whichever
             # is cheaper as actually driven, so pose choice never costs more
-            if alt_tour[1]["total"] < tour[1]["total"]:
+            if alt_tour[1].total < tour[1].total:
                 tour, tiles = alt_tour, posed_tiles
             timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
         tours.append(tour[0])
         region_costs.append(tour[1])
-    cost = {t: sum(c[t] for c in region_costs)
-            for t in ("translation", "transformation", "orientation", "total")}
+    cost = sum(region_costs, CostBreakdown())
     timings["total"] = time.perf_counter() - t0
-    return Plan(ws, robot, tiling, tiles, profile, solver, closed, seed, tuple(tours), cost,
-                timings, travel)
+    return Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params)

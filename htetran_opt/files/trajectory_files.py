@@ -1,0 +1,28 @@
+"""Trajectory files of a motion: one writer per region tour and format, for ``outdir.write_all``.
+
+Formats are :data:`trajectories.FORMATS`; names come from
+:func:`htetran_opt.motion.assemble.export_names` (``trajectory.<ext>`` for the first, largest
+region tour, ``trajectory_region<R>.<ext>`` for the others).
+"""
+
+from __future__ import annotations
+
+import trajectories as tj
+from htetran_opt.motion.assemble import export_names
+
+
+def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
+    """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
+    cache: dict[int, object] = {}
+
+    def samples(i: int):
+        if i not in cache:
+            cache[i] = motion.tours[i].trajectory.sample(rate_hz)
+        return cache[i]
+
+    writers = {}
+    for fmt in formats:
+        for i, name in enumerate(export_names(motion, fmt)):
+            writers[name] = (lambda p, i=i, fmt=fmt:
+                             tj.export(samples(i), p, fmt, frame_id=frame_id))
+    return writers
