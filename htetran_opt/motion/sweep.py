@@ -1,0 +1,229 @@
+"""Swept bodies on the lattice, in cell units: what a motion part covers, as wedges.
+
+A move is built from three kinds of *parts*, each exactly one phase of a sequential
+trajectory segment (so what is checked here is what the trajectory drives):
+
+- ``swing``: one hinge turns from one servo value to another, B2 still;
+- ``spin``: the heading turns by a multiple of 90 deg about the pose point (B2's centroid),
+  hinges still, the short way (the trajectory turns the short way, so each spin is +-90 deg);
+- ``drive``: a straight translation in a fixed configuration.
+
+A part is swept as convex hulls: a drive is exactly the hull of each block triangle at its
+start and end; a swing or spin is sampled every ``STEP_RAD`` and each block's hull of two
+consecutive samples is taken, which leaves out at most ``r (1 - cos(STEP/2))`` (< 1e-5 cells)
+of the arc. A wedge is *swept* when a hull overlaps it by more than ``OVERLAP_EPS`` cells
+(positive area: touching along an edge is not swept). Everything here is in cell units with
+the lattice point (0, 0) at the origin; callers shift by whole cells (the lattice is invariant
+under whole-cell shifts, so a part's sweep relative to its start placement is the same
+everywhere).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from htetran_opt.model.lattice import MORPHOLOGIES, placement_table, wedge_centroid
+from htetran_opt.motion.footprint import _sat_depth, block_vertices, wedge_vertices
+
+#: Sample step of swings and spins [rad]: a chord leaves out at most 2 (1 - cos 1 deg) < 3.1e-4
+#: cells (0.09 mm) of the arc of a point 2 cells from the pivot, far inside the 1 mm contact
+#: tolerance.
+STEP_RAD = math.radians(2.0)
+#: Overlap [cells] above which a hull counts as entering a wedge (positive area).
+OVERLAP_EPS = 1e-6
+
+
+def placement_pose(config: int, offset, servo: np.ndarray) -> np.ndarray:
+    """(6,) pose in cell units of placement ``config`` (4 * morph + rot) at cell ``offset``."""
+    rel = placement_table()[config]
+    b2 = rel[1]
+    x, y = wedge_centroid((int(b2[0] + offset[0]), int(b2[1] + offset[1]), int(b2[2])))
+    return np.array([x, y, math.pi / 2 * int(b2[2]), *servo[config // 4]])
+
+
+def placement_triangles(config: int, offset) -> np.ndarray:
+    """(4, 3, 2) block triangles of a placement (cell units), from the lattice."""
+    rel = placement_table()[config].copy()
+    rel[:, 0] += offset[0]
+    rel[:, 1] += offset[1]
+    return wedge_vertices(rel, 1.0, (0.0, 0.0))
+
+
+def _samples(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Poses from q0 to q1 (one DoF group changes) at most STEP_RAD apart in angle."""
+    k = max(1, math.ceil(np.abs(q1[2:] - q0[2:]).max() / STEP_RAD))
+    s = np.linspace(0.0, 1.0, k + 1)[:, None]
+    return q0[None, :] + s * (q1 - q0)[None, :]
+
+
+def part_hulls(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """(m, 6, 2) hull point sets covering the body's sweep from pose q0 to q1 (cell units).
+
+    Exactly one of: translation, heading, or hinges changes between q0 and q1."""
+    if np.abs(q1[2:] - q0[2:]).max() < 1e-12:
+        v = block_vertices(np.stack([q0, q1]), 1.0)  # (2, 4, 3, 2)
+        return np.concatenate([v[0], v[1]], axis=1)  # (4, 6, 2)
+    v = block_vertices(_samples(q0, q1), 1.0)
+    return np.concatenate([v[:-1], v[1:]], axis=2).reshape(-1, 6, 2)
+
+
+def hull_wedges(hulls: np.ndarray) -> np.ndarray:
+    """(k, 3) sorted unique wedges (cx, cy, d) that the hulls overlap with positive area."""
+    lo = np.floor(hulls.min(axis=1)).astype(np.int64)
+    hi = np.floor(hulls.max(axis=1) - 1e-12).astype(np.int64)
+    span = (hi - lo).max(axis=0) + 1
+    hi_idx, cells = [], []
+    for dx in range(int(span[0])):
+        for dy in range(int(span[1])):
+            c = lo + (dx, dy)
+            ok = np.flatnonzero((c <= hi).all(axis=1))
+            hi_idx.append(ok)
+            cells.append(c[ok])
+    h = np.repeat(np.concatenate(hi_idx), 4)
+    c = np.repeat(np.concatenate(cells), 4, axis=0)
+    d = np.tile(np.arange(4), len(c) // 4)
+    w = np.column_stack([c, d])
+    tri = wedge_vertices(w, 1.0, (0.0, 0.0))
+    hh = hulls[h]
+    # boxes first (x and y are separating axes too), then one wedge at a time is enough
+    box = ((hh.max(1) - tri.min(1) > OVERLAP_EPS) & (tri.max(1) - hh.min(1) > OVERLAP_EPS)).all(1)
+    h, w, tri, hh = h[box], w[box], tri[box], hh[box]
+    key = (w[:, 0] * 4096 + w[:, 1]) * 4 + w[:, 2]
+    order = np.argsort(key, kind="stable")
+    key, h, w, tri, hh = key[order], h[order], w[order], tri[order], hh[order]
+    found = np.zeros(len(key), dtype=bool)
+    todo = np.ones(len(key), dtype=bool)
+    for _ in range(64):  # test a few pairs per wedge per round, drop wedges once found
+        idx = np.flatnonzero(todo)
+        if len(idx) == 0:
+            break
+        first = np.ones(len(idx), dtype=bool)
+        first[1:] = key[idx[1:]] != key[idx[:-1]]
+        rank = np.arange(len(idx)) - np.maximum.accumulate(np.where(first, np.arange(len(idx)), 0))
+        take = idx[rank < 16]
+        dep = _sat_depth(hh[take], tri[take])
+        todo[take] = False
+        hit_keys = np.unique(key[take[dep > OVERLAP_EPS]])
+        found |= np.isin(key, hit_keys)
+        todo &= ~np.isin(key, hit_keys)
+    return np.unique(w[found], axis=0).reshape(-1, 3)
+
+
+class BlockedGrid:
+    """Blocked wedges of a workspace in cell units (outside the map is blocked), with a
+    summed-area table so that hulls far from any obstacle are cleared without geometry."""
+
+    def __init__(self, free: np.ndarray):
+        self.free = np.asarray(free, dtype=bool)
+        ny, nx, _ = self.free.shape
+        self.nx, self.ny = nx, ny
+        blocked_cell = (~self.free).any(axis=2).astype(np.int64)
+        self.sat = np.zeros((ny + 1, nx + 1), dtype=np.int64)
+        self.sat[1:, 1:] = blocked_cell.cumsum(0).cumsum(1)
+
+    def _any_blocked(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(p,) True where cells lo..hi (inclusive) hold a blocked wedge or leave the map."""
+        out = (lo[:, 0] < 0) | (lo[:, 1] < 0) | (hi[:, 0] >= self.nx) | (hi[:, 1] >= self.ny)
+        x0, y0 = np.clip(lo[:, 0], 0, self.nx), np.clip(lo[:, 1], 0, self.ny)
+        x1, y1 = np.clip(hi[:, 0] + 1, 0, self.nx), np.clip(hi[:, 1] + 1, 0, self.ny)
+        s = self.sat
+        count = s[y1, x1] - s[y0, x1] - s[y1, x0] + s[y0, x0]
+        return out | (count > 0)
+
+    def hulls_hit(self, hulls: np.ndarray, eps: float = OVERLAP_EPS) -> np.ndarray:
+        """(p,) True where hull p (6 points, cell units) enters a blocked wedge."""
+        hulls = np.asarray(hulls, dtype=float)
+        p = len(hulls)
+        hit = np.zeros(p, dtype=bool)
+        if p == 0:
+            return hit
+        lo = np.floor(hulls.min(axis=1)).astype(np.int64)
+        hi = np.floor(hulls.max(axis=1) - 1e-12).astype(np.int64)
+        near = np.flatnonzero(self._any_blocked(lo, hi))
+        if len(near) == 0:
+            return hit
+        lo, hi, hu = lo[near], hi[near], hulls[near]
+        span = (hi - lo).max(axis=0) + 1
+        for dx in range(int(span[0])):
+            for dy in range(int(span[1])):
+                cx, cy = lo[:, 0] + dx, lo[:, 1] + dy
+                use = (cx <= hi[:, 0]) & (cy <= hi[:, 1]) & ~hit[near]
+                if not use.any():
+                    continue
+                inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+                for d in range(4):
+                    blocked = np.ones(len(cx), dtype=bool)
+                    blocked[inside] = ~self.free[cy[inside], cx[inside], d]
+                    sel = np.flatnonzero(use & blocked)
+                    if len(sel) == 0:
+                        continue
+                    tri = wedge_vertices(np.stack([cx[sel], cy[sel], np.full(len(sel), d)], 1),
+                                         1.0, (0.0, 0.0))
+                    dep = _sat_depth(hu[sel], tri)
+                    hit[near[sel[dep > eps]]] = True
+                    use &= ~hit[near]
+        return hit
+
+    def clearance(self, hulls: np.ndarray, reach: int = 2) -> float:
+        """Smallest distance [cells] from the hulls to a blocked wedge within ``reach`` cells
+        (``reach`` + 1 when none is that close); negative values are penetration depths."""
+        if len(hulls) == 0:
+            return float(reach + 1)
+        lo = np.floor(hulls.reshape(-1, 2).min(axis=0)).astype(int) - reach
+        hi = np.floor(hulls.reshape(-1, 2).max(axis=0)).astype(int) + reach
+        cx, cy = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
+        cx, cy = cx.ravel(), cy.ravel()
+        inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+        blocked = np.ones((len(cx), 4), dtype=bool)
+        blocked[inside] = ~self.free[cy[inside], cx[inside]]
+        ci, d = np.nonzero(blocked)
+        if len(ci) == 0:
+            return float(reach + 1)
+        tri = wedge_vertices(np.stack([cx[ci], cy[ci], d], 1), 1.0, (0.0, 0.0))
+        return float(_min_distance(hulls, tri, reach + 1))
+
+
+_PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
+
+
+def _min_distance(hulls: np.ndarray, tris: np.ndarray, cap: float) -> float:
+    """Smallest distance between convex hulls of 6 points and triangles (cell units), or
+    ``-depth`` where they overlap (separating-axis depth); at most ``cap``."""
+    hc = hulls.reshape(-1, 2)
+    lo, hi = hc.min(0) - cap, hc.max(0) + cap
+    keep = ((tris.max(1) >= lo) & (tris.min(1) <= hi)).all(1)
+    tris = tris[keep]
+    if len(tris) == 0:
+        return cap
+    best = cap
+    for start in range(0, len(hulls), 64):
+        h = hulls[start:start + 64]
+        hh = np.repeat(h, len(tris), axis=0)
+        tt = np.tile(tris, (len(h), 1, 1))
+        dep = _sat_depth(hh, tt)
+        if (dep > 0).any():
+            best = min(best, -float(dep.max()))
+            continue
+        # disjoint convex sets: the distance is hull point -> triangle edge or triangle
+        # vertex -> hull edge (every chord between hull points lies inside the hull)
+        tri_edges = np.stack([tt, np.roll(tt, -1, axis=1)], axis=2)  # (p, 3, 2, 2)
+        hull_chords = np.stack([hh[:, _PAIRS[:, 0]], hh[:, _PAIRS[:, 1]]], axis=2)
+        best = min(best, float(_pt_seg(hh, tri_edges).min()), float(_pt_seg(tt, hull_chords).min()))
+    return best
+
+
+def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """(p,) smallest distance from ``points`` (p, k, 2) to segments ``segs`` (p, s, 2, 2)."""
+    a, b = segs[:, :, 0], segs[:, :, 1]
+    ab = b - a  # (p, s, 2)
+    ap = points[:, :, None, :] - a[:, None, :, :]  # (p, k, s, 2)
+    t = np.clip((ap * ab[:, None]).sum(-1) / np.maximum((ab * ab).sum(-1)[:, None], 1e-300),
+                0, 1)
+    d = ap - t[..., None] * ab[:, None]
+    return np.sqrt((d * d).sum(-1)).min(axis=(1, 2))
+
+
+__all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "hull_wedges",
+           "part_hulls", "placement_pose", "placement_triangles"]

@@ -1,0 +1,174 @@
+"""Whole-body moves for the planner: which tiles can be reached, what moves cost, the tour's
+moves as driven.
+
+Every move is planned by :mod:`htetran_opt.motion.moves` (direct motions checked by sweep,
+else the configuration-lattice search). The solver sees:
+
+- near pairs (the ``k`` nearest tiles of every tile): the cost of their planned motion
+  (direct, or the graph distance of the lattice search within a cost limit);
+- every other pair: a lower bound (mass x pose-point distance + the shape path's swings +
+  the smallest orientation lever x the heading change).
+
+Every move of the final tour is then planned exactly and priced as driven.
+A tile that cannot be reached from the others of its region (or left towards them) without a
+collision in any configuration is *unreachable*: :func:`split_unreachable` removes it from
+the tiling, so it counts as uncovered, and the plan lists it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from htetran_opt.errors import HtetranError
+from htetran_opt.motion.moves import MoveGraph, MovePlan, tile_configs
+from htetran_opt.tiling.model import Tiling
+
+#: Searched pairs cost at most this many times their lower bound (plus SEARCH_SLACK) when
+#: pricing; beyond it the pair is priced at that limit (the final tour plans it exactly).
+SEARCH_FACTOR = 3.0
+SEARCH_SLACK = 3.0  # kg m
+
+
+@dataclass(frozen=True, eq=False)
+class TileNodes:
+    """Configuration, offset and graph node of each tile of a Tiles object."""
+
+    config: np.ndarray
+    offset: np.ndarray
+    node: np.ndarray
+
+    @classmethod
+    def of(cls, graph: MoveGraph, tiles) -> TileNodes:
+        c, o = tile_configs(tiles.blocks, tiles.morph, tiles.rot)
+        return cls(c, o, graph.nodes_of(c, o))
+
+    def take(self, index) -> TileNodes:
+        return TileNodes(self.config[index], self.offset[index], self.node[index])
+
+
+def split_unreachable(tiling: Tiling, graph: MoveGraph) -> tuple[Tiling, list[dict]]:
+    """The tiling without the tiles that no safe motion joins to their region's main group
+    (the strongly connected group of the configuration graph holding most of its tiles), and
+    a record of each removed tile (its wedges become uncovered)."""
+    from htetran_opt.tiling.waypoints import tiles_from_tiling
+
+    tiles = tiles_from_tiling(tiling)
+    nodes = TileNodes.of(graph, tiles).node
+    labels = graph.components()
+    keep = np.ones(len(tiles), dtype=bool)
+    out = []
+    for r in np.unique(tiling.region):
+        idx = np.flatnonzero(tiling.region == r)
+        if len(idx) < 2:
+            continue
+        lab = labels[nodes[idx]]
+        vals, counts = np.unique(lab, return_counts=True)
+        main = vals[np.lexsort((vals, -counts))[0]]
+        for i in idx[lab != main]:
+            keep[i] = False
+            out.append({"tile": int(i), "region": int(r),
+                        "morphology": int(tiles.morph[i]), "rotation": int(tiles.rot[i]),
+                        "blocks": tiles.blocks[i].tolist(),
+                        "waypoint": [float(tiles.xy[i, 0]), float(tiles.xy[i, 1]),
+                                     float(tiles.heading[i])]})
+    if keep.all():
+        return tiling, []
+    if len(tiles) >= 2 and not _any_move(tiling.region[keep]):
+        raise HtetranError(f"map {tiling.workspace.name}: no tile can be reached from another "
+                           "without a collision (the robot cannot move here)")
+    ws = tiling.workspace
+    gone = tiling.wedges[~keep].ravel()
+    uncovered = np.union1d(tiling.uncovered, gone)
+    stats = dict(tiling.stats)
+    stats["unreachable_tiles"] = int((~keep).sum())
+    reduced = Tiling(ws, tiling.morph[keep], tiling.rot[keep], tiling.offset[keep],
+                     tiling.wedges[keep], uncovered, tiling.region[keep], tiling.method, stats)
+    return reduced, out
+
+
+def _any_move(region: np.ndarray) -> bool:
+    return bool(len(region)) and np.bincount(region).max() >= 2
+
+
+class MovePricer:
+    """Planned moves between the tiles of one region (local indices 0..n-1)."""
+
+    def __init__(self, graph: MoveGraph, tiles, nodes: TileNodes):
+        self.g, self.tiles, self.nodes = graph, tiles, nodes
+        self._cache: dict[tuple[int, int], MovePlan] = {}
+
+    def lower_bound(self, src, dst) -> np.ndarray:
+        t = self.tiles
+        src, dst = np.asarray(src), np.asarray(dst)
+        xy = (t.xy - self.g.origin) / self.g.cell
+        return self.g.lower_bound(t.morph[src], xy[src], t.heading[src], t.morph[dst], xy[dst],
+                                  t.heading[dst])
+
+    def near_costs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(m,) planned cost of moves a[i] -> b[i]: direct where clear, else the lattice
+        search's distance within SEARCH_FACTOR x the lower bound (+ slack), else that limit."""
+        n = self.nodes
+        cost = self.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
+        todo = np.flatnonzero(~np.isfinite(cost))
+        if len(todo) == 0:
+            return cost
+        lb = self.lower_bound(a[todo], b[todo])
+        limit = SEARCH_FACTOR * lb + SEARCH_SLACK
+        srcs = a[todo]
+        for s in np.unique(srcs):
+            sel = todo[srcs == s]
+            lim = float(limit[srcs == s].max())
+            d = dijkstra(self.g.graph, directed=True, indices=int(n.node[s]), limit=lim)
+            got = d[n.node[b[sel]]]
+            cost[sel] = np.where(np.isfinite(got), got, limit[srcs == s])
+        return cost
+
+    def dense(self, k: int = 24) -> np.ndarray:
+        """(n, n) matrix: planned costs of the k nearest, lower bounds elsewhere."""
+        n = len(self.tiles)
+        xy = self.tiles.xy
+        a = np.repeat(np.arange(n), n)
+        b = np.tile(np.arange(n), n)
+        m = self.lower_bound(a, b).reshape(n, n)
+        kk = min(k, n - 1)
+        if kk > 0:
+            _, near = cKDTree(xy).query(xy, k=kk + 1)
+            a = np.repeat(np.arange(n), near.shape[1])
+            b = np.asarray(near).ravel()
+            keep = a != b
+            a, b = a[keep], b[keep]
+            m[a, b] = np.maximum(self.near_costs(a, b), m[a, b])
+        np.fill_diagonal(m, 0.0)
+        return m
+
+    def candidates(self, k: int = 16) -> tuple[np.ndarray, np.ndarray]:
+        """(n, k) nearest tiles and their planned costs (sparse problems)."""
+        n = len(self.tiles)
+        kk = min(k, n - 1)
+        _, near = cKDTree(self.tiles.xy).query(self.tiles.xy, k=kk + 1)
+        near = np.asarray(near).reshape(n, kk + 1)
+        mask = near != np.arange(n)[:, None]
+        mask &= np.cumsum(mask, axis=1) <= kk
+        nb = near[mask].reshape(n, kk)
+        a = np.repeat(np.arange(n), kk)
+        cost = np.maximum(self.near_costs(a, nb.ravel()), self.lower_bound(a, nb.ravel()))
+        return nb, cost.reshape(n, kk)
+
+    def plan(self, i: int, j: int) -> MovePlan:
+        """The move i -> j exactly: direct if clear, else the lattice search (unbounded)."""
+        key = (int(i), int(j))
+        if key in self._cache:
+            return self._cache[key]
+        n = self.nodes
+        mv = self.g.direct(int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
+        if mv is None:
+            mv = self.g.search(int(n.node[i]), int(n.node[j]))
+        if mv is None:
+            raise HtetranError(f"no collision-free motion from tile {i} to tile {j} "
+                               "(they were found connected)")
+        self._cache[key] = mv
+        return mv
