@@ -7,16 +7,19 @@ earlier outputs exactly as they were.
 
 from __future__ import annotations
 
+import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import write_pgm, write_ros_yaml
 
-from htetran_opt.errors import MapError
+from htetran_opt.errors import HtetranError, MapError
 from htetran_opt.maps.ros import read_ros_map
 
 CELL = 0.3
@@ -134,3 +137,186 @@ def test_non_finite_ros_values_are_refused(tmp_path, resolution, origin):
     write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=resolution, origin=origin)
     with pytest.raises(MapError, match="m.yaml: (resolution|origin)"):
         read_ros_map(tmp_path / "m.yaml", CELL)
+
+
+# --- class 2: interrupts -----------------------------------------------------------------------
+
+SMALL_MAP = "........\n........\n........\n........\n"  # 8 x 4 cells: 32 square tiles
+
+
+def _snapshot(folder: Path) -> dict:
+    """Every path under ``folder`` (hidden ones too) with its bytes."""
+    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+            for p in sorted(folder.rglob("*"))}
+
+
+@pytest.fixture
+def earlier_plan(tmp_path):
+    """An output folder holding a finished plan with a trajectory, and its snapshot."""
+    (tmp_path / "small.txt").write_text(SMALL_MAP)
+    out = tmp_path / "out"
+    rc, _, err = cli("plan", tmp_path / "small.txt", "--tiling", "backtrack", "--out", out,
+                     "--export", "csv", "--quiet")
+    assert rc == 0, err
+    assert (out / "trajectory.csv").is_file()
+    return out, _snapshot(out)
+
+
+def _interrupt(argv, marker: str, sig, delay: float = 1.0, timeout: float = 300):
+    """Start the CLI, wait for ``marker`` on stderr (+ ``delay``), send ``sig``; returns
+    (exit code, stderr after the signal, seconds from the signal to the exit)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "htetran_opt.cli", *map(str, argv)],
+                            stderr=subprocess.PIPE, text=True, env=env)
+    seen, t0 = "", time.monotonic()
+    try:
+        while marker not in seen:
+            ch = proc.stderr.read(1)
+            assert ch, f"exited before {marker!r}: {seen}"
+            seen += ch
+            assert time.monotonic() - t0 < timeout
+        time.sleep(delay)
+        assert proc.poll() is None, "finished before the signal"
+        t1 = time.monotonic()
+        proc.send_signal(sig)
+        rest = proc.stderr.read()
+        rc = proc.wait(timeout=60)
+        return rc, rest, time.monotonic() - t1
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
+def _assert_interrupted(rc, rest, took, sig, out, before):
+    assert rc == {signal.SIGINT: 130, signal.SIGTERM: 143}[sig], rest
+    assert "Traceback" not in rest, rest
+    lines = [ln for ln in rest.strip().splitlines() if ln.startswith("htetran-opt:")]
+    assert lines == [f"htetran-opt: interrupted ({sig.name}); earlier outputs are left as they "
+                     "were"], rest
+    assert took < 5.0, f"took {took:.1f} s to stop"
+    assert _snapshot(out) == before  # nothing replaced, no scratch folder left
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_during_cpsat_tiling(earlier_plan, sig):
+    out, before = earlier_plan
+    argv = ["plan", "testbed", "--tiling", "cpsat", "--out", out, "--export", "csv"]
+    _assert_interrupted(*_interrupt(argv, "tiling ...", sig), sig, out, before)
+
+
+@pytest.mark.parametrize("solver, sig", [("ortools", signal.SIGINT), ("exact", signal.SIGTERM)])
+def test_interrupt_during_a_cpp_solver(earlier_plan, tmp_path, solver, sig):
+    out, before = earlier_plan
+    room = "\n".join(["." * 12] * 6) + "\n"  # 72 tiles: neither solver is done in 60 s
+    (tmp_path / "room.txt").write_text(room)
+    argv = ["plan", tmp_path / "room.txt", "--tiling", "backtrack", "--solver", solver,
+            "--time-limit", "60", "--out", out]
+    _assert_interrupted(*_interrupt(argv, "tour region", sig), sig, out, before)
+
+
+def test_interrupt_while_writing_leaves_no_scratch(tmp_path):
+    from htetran_opt.cli import interrupts
+    from htetran_opt.files.outdir import write_all
+    from solvers.stop import Interrupted
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plan.json").write_text("old")
+
+    def write_then_interrupted(p):
+        p.write_text("partial")
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(1.0)  # the handler raises here
+        pytest.fail("not interrupted")
+
+    with interrupts.installed(), pytest.raises(Interrupted):
+        write_all(out, {"plan.json": lambda p: p.write_text("new"),
+                        "trajectory.csv": write_then_interrupted})
+    assert _snapshot(out) == {"plan.json": b"old"}
+
+
+def test_interrupt_during_the_moves_is_deferred_until_they_are_done(tmp_path):
+    from htetran_opt.cli import interrupts
+    from htetran_opt.files import outdir
+    from solvers.stop import Interrupted
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plan.json").write_text("old")
+    real_replace = os.replace
+
+    def replace_and_signal(a, b):  # the signal arrives in the middle of the moves
+        os.kill(os.getpid(), signal.SIGTERM)
+        real_replace(a, b)
+
+    with interrupts.installed(), pytest.raises(Interrupted) as info:
+        outdir.os.replace = replace_and_signal
+        try:
+            outdir.write_all(out, {"plan.json": lambda p: p.write_text("new"),
+                                   "plan.png": lambda p: p.write_text("png")})
+        finally:
+            outdir.os.replace = real_replace
+    assert info.value.signum == signal.SIGTERM
+    assert _snapshot(out) == {"plan.json": b"new", "plan.png": b"png"}  # all moved, no scratch
+
+
+# --- class 8: read-only or full output folder --------------------------------------------------
+
+def test_full_disk_while_writing_is_one_line_and_changes_nothing(tmp_path):
+    import errno
+
+    from htetran_opt.files.outdir import write_all
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "plan.json").write_text("old")
+
+    def full(p):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(p))
+
+    with pytest.raises(HtetranError, match=r"cannot write trajectory.csv \(No space left"):
+        write_all(out, {"plan.json": lambda p: p.write_text("new"), "trajectory.csv": full})
+    assert _snapshot(out) == {"plan.json": b"old"}
+
+
+def test_read_only_output_folder_is_one_line(tmp_path, monkeypatch):
+    import errno
+    import tempfile
+
+    from htetran_opt.files.outdir import write_all
+
+    def denied(*a, **k):
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(tempfile, "mkdtemp", denied)
+    with pytest.raises(HtetranError, match="cannot write into the output folder"):
+        write_all(tmp_path, {"plan.json": lambda p: p.write_text("new")})
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root ignores folder permissions")
+def test_read_only_out_in_the_cli(tmp_path):
+    (tmp_path / "small.txt").write_text(SMALL_MAP)
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        rc, _, err = cli("plan", tmp_path / "small.txt", "--tiling", "backtrack", "--out", out)
+    finally:
+        out.chmod(0o755)
+    assert_one_line_error(rc, err, str(out))
+
+
+# --- class 15: stale outputs -------------------------------------------------------------------
+
+def test_replanning_removes_trajectory_files_the_new_plan_does_not_list(earlier_plan, tmp_path):
+    out, _ = earlier_plan
+    (out / "trajectory_region2.csv").write_text("from an even earlier plan")
+    (out / "notes.txt").write_text("the user's own file")
+    rc, _, err = cli("plan", tmp_path / "small.txt", "--tiling", "backtrack", "--out", out,
+                     "--export", "json", "--quiet")
+    assert rc == 0, err
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["notes.txt", "plan.json", "plan.png", "trajectory.json"]
+    listed = json.loads((out / "plan.json").read_text())["trajectory"]["export"]["files"]
+    assert listed == ["trajectory.json"]

@@ -77,3 +77,4 @@ def installed() -> Iterator[None]:
         os.close(w)  # the watcher's read returns empty and it ends
         watcher.join(timeout=1.0)
         os.close(r)
+        stop.reset()  # the command is over: nothing pending for whatever runs next
