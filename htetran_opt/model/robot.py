@@ -24,8 +24,12 @@ _SECTIONS = {
         "heading_w_radps", "heading_a_radps2", "heading_j_radps3",
         "hinge_w_radps", "hinge_a_radps2", "hinge_j_radps3",
     ),
-    "power": ("rolling_mu", "gravity_mps2", "idle_W", "copper_loss_W_per_N2"),
+    "power": ("rolling_mu", "gravity_mps2", "idle_W", "copper_loss_W_per_N2",
+              "drive_efficiency", "turn_mu", "servo_friction_mu", "servo_efficiency",
+              "servo_copper_W_per_Nm2", "servo_hold_W"),
 }
+#: [power] keys that are fractions in (0, 1]; the others of [power] (but gravity) may be 0.
+_EFFICIENCIES = ("drive_efficiency", "servo_efficiency")
 
 
 @dataclass(frozen=True)
@@ -50,6 +54,12 @@ class Robot:
     gravity_mps2: float
     idle_W: float
     copper_loss_W_per_N2: float
+    drive_efficiency: float
+    turn_mu: float
+    servo_friction_mu: float
+    servo_efficiency: float
+    servo_copper_W_per_Nm2: float
+    servo_hold_W: float
     #: [ros]: joint names, frames, topics, hinge zero offsets of the ROS 2 export
     ros: RosNames = field(default_factory=RosNames)
 
@@ -108,9 +118,11 @@ def _check(where: str, raw: dict) -> dict:
                     f"{where}: hinges.{key} must satisfy low < high <= low + 360, got {value}"
                 )
             out[key] = (lo, hi)
-        elif key == "copper_loss_W_per_N2":
-            out[key] = _number(where, f"power.{key}", value, positive=False)
-        elif key in ("rolling_mu", "idle_W"):
+        elif key in _EFFICIENCIES:
+            out[key] = _number(where, f"power.{key}", value)
+            if out[key] > 1.0:
+                raise RobotConfigError(f"{where}: power.{key} must be in (0, 1], got {value!r}")
+        elif key in _SECTIONS["power"] and key != "gravity_mps2":
             out[key] = _number(where, f"power.{key}", value, positive=False)
         else:
             out[key] = _number(where, key, value)

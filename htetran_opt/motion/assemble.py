@@ -65,8 +65,11 @@ class Motion:
 
     def totals(self) -> dict[str, float]:
         keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
-                "idle_J", "rolling_J", "inertial_J", "copper_J")
-        return {k: float(sum(getattr(t.report, k) for t in self.tours)) for k in keys}
+                "idle_J", "rolling_J", "inertial_J", "copper_J", "hold_J", "drive_J", "servo_J")
+        out = {k: float(sum(getattr(t.report, k) for t in self.tours)) for k in keys}
+        # energy without idle: what moving costs beyond standing still (the energy objective)
+        out["motion_energy_J"] = float(sum(t.report.motion_J for t in self.tours))
+        return out
 
     def samples(self, rate_hz: float = 100.0) -> list[tj.Samples]:
         return [t.trajectory.sample(rate_hz) for t in self.tours]

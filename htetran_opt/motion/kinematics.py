@@ -46,6 +46,12 @@ def robot_power_model(robot: Robot) -> tj.PowerModel:
         gravity=robot.gravity_mps2,
         idle_power_W=robot.idle_W,
         copper_coefficient_W_per_N2=robot.copper_loss_W_per_N2,
+        drive_efficiency=robot.drive_efficiency,
+        turn_friction_coefficient=robot.turn_mu,
+        servo_friction_coefficient=robot.servo_friction_mu,
+        servo_efficiency=robot.servo_efficiency,
+        servo_copper_W_per_Nm2=robot.servo_copper_W_per_Nm2,
+        servo_hold_W=robot.servo_hold_W,
     )
 
 
