@@ -27,9 +27,14 @@ sequential mode, that does not happen.) ``speed < 1`` (stretched profiles) is no
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from trajectories.dofs import HINGES, N_DOF, PSI, Limits, X, Y, wrap_angle
+from trajectories.errors import TrajectoryError
 from trajectories.power import N_FEATURES
+from trajectories.profile import EPS_MOTION
 
 
 def rest_to_rest(
@@ -41,21 +46,26 @@ def rest_to_rest(
     if v * j >= a * a:
         tj_c, ta_c = a / j, v / a - a / j
     else:
-        tj_c, ta_c = np.sqrt(v / j), 0.0
+        tj_c, ta_c = math.sqrt(v / j), 0.0
     t1 = 2.0 * tj_c + ta_c
-    cruise = d >= v * t1
-    reach_a = d >= 2.0 * a**3 / j**2
-    tj_a = a / j
-    with np.errstate(invalid="ignore"):
-        ta_a = 0.5 * (-3.0 * tj_a + np.sqrt(tj_a * tj_a + 4.0 * d / a))
-    tj_s = np.cbrt(d / (2.0 * j))
-    tj = np.where(cruise, tj_c, np.where(reach_a, tj_a, tj_s))
-    ta = np.where(cruise, ta_c, np.where(reach_a, np.maximum(ta_a, 0.0), 0.0))
-    tv = np.where(cruise, d / v - t1, 0.0)
-    duration = 4.0 * tj + 2.0 * ta + tv
-    a_peak = j * tj
-    w_peak = a_peak * (tj + ta)
-    accel2 = 2.0 * a_peak**2 * (2.0 * tj / 3.0 + ta)
+    # cruising profiles (the common case for moves between tiles) in one pass
+    duration = d / v + t1
+    w_peak = np.full(d.shape, float(v))
+    accel2 = np.full(d.shape, 2.0 * (j * tj_c) ** 2 * (2.0 * tj_c / 3.0 + ta_c))
+    short = np.flatnonzero(d < v * t1)
+    if short.size:
+        ds = d.ravel()[short]
+        reach_a = ds >= 2.0 * a**3 / j**2
+        tj = np.where(reach_a, a / j, np.cbrt(ds / (2.0 * j)))
+        tj_a = a / j
+        ta = np.where(
+            reach_a, 0.5 * (-3.0 * tj_a + np.sqrt(np.maximum(tj_a * tj_a + 4.0 * ds / a, 0.0))), 0.0
+        )
+        ta = np.maximum(ta, 0.0)
+        a_peak = j * tj
+        duration.ravel()[short] = 4.0 * tj + 2.0 * ta
+        w_peak.ravel()[short] = a_peak * (tj + ta)
+        accel2.ravel()[short] = 2.0 * a_peak**2 * (2.0 * tj / 3.0 + ta)
     return duration, w_peak, accel2
 
 
@@ -85,7 +95,7 @@ def phase_features(deltas: np.ndarray, limits: np.ndarray) -> tuple[np.ndarray, 
     feats[:, :, 0] = dl
     feats[:, :, 1] = 0.5 * (share * peaks[rows, lead][:, None]) ** 2
     feats[:, :, 2] = share**2 * acc2[rows, lead][:, None]
-    feats[:, :, 4] = np.where(dl > 0.0, duration[:, None], 0.0)
+    feats[:, :, 4] = np.where(dl > EPS_MOTION, duration[:, None], 0.0)
     return duration, feats
 
 
@@ -100,3 +110,44 @@ def phase_energy(
     duration, feats = phase_features(deltas, limits)
     coef = np.broadcast_to(np.asarray(coefficients, dtype=float), feats.shape)
     return duration, (feats * coef).sum(axis=(1, 2))
+
+
+def segment_cost(
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    limits: Limits,
+    coefficients: np.ndarray,
+    mode: str = "sequential",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Duration (m,) [s] and motion energy (m,) [J, without idle] of m rest-to-rest segments
+    ``q_start[i] -> q_goal[i]`` ((m, 6) poses; the heading turns the short way), planned as
+    :func:`trajectories.build_trajectory` plans them at ``speed=1``.
+
+    ``coefficients``: (5, N_FEATURES) for all segments or (m, 5, N_FEATURES) per segment
+    (:meth:`Loads.coefficients` of each segment's loads). ``mode``: ``sequential`` (hinges,
+    then the turn, then the straight drive) or ``blended`` (all axes in one phase).
+    """
+    q0 = np.asarray(q_start, dtype=float).reshape(-1, N_DOF)
+    q1 = np.asarray(q_goal, dtype=float).reshape(-1, N_DOF)
+    m = q0.shape[0]
+    coef = np.broadcast_to(np.asarray(coefficients, dtype=float), (m, 5, N_FEATURES))
+    length = np.hypot(q1[:, X] - q0[:, X], q1[:, Y] - q0[:, Y])
+    turn = wrap_angle(q1[:, PSI] - q0[:, PSI]) if m else np.zeros(0)
+    hinges = q1[:, list(HINGES)] - q0[:, list(HINGES)]
+    axes = np.column_stack([length, turn, hinges])
+    axes[np.abs(axes) <= EPS_MOTION] = 0.0
+    lim = np.array(
+        [limits.planar.as_tuple(), limits.heading.as_tuple(), *(h.as_tuple() for h in limits.hinge)]
+    )
+    if mode == "blended":
+        duration, feats = phase_features(axes, lim)
+        return duration, (feats * coef).sum(axis=(1, 2))
+    if mode != "sequential":
+        raise TrajectoryError(f"mode must be sequential or blended, got {mode!r}")
+    duration = np.zeros(m)
+    energy = np.zeros(m)
+    for cols in ((2, 3, 4), (1,), (0,)):  # transformation, orientation, translation
+        t, feats = phase_features(axes[:, cols], lim[list(cols)])
+        duration += t
+        energy += (feats * coef[:, list(cols), :]).sum(axis=(1, 2))
+    return duration, energy

@@ -75,6 +75,10 @@ def summary_lines(traj: dict) -> list[str]:
     cw = traj.get("cost_weight")
     if cw:
         lines[0] += f"; paper cost weight {cw['total']:.3f} kg·m"
+    if "motion_energy_J" in traj:
+        lines.append(f"  objectives: cost weight {cw['total'] if cw else float('nan'):.3f} kg·m, "
+                     f"time {traj['time_s']:.1f} s, motion energy {traj['motion_energy_J']:.1f} J, "
+                     f"idle energy {traj['idle_J']:.1f} J")
     if traj["mode"] == "blended":
         kinds: dict[str, int] = {}
         for s in traj["segments"]:

@@ -29,7 +29,8 @@ from htetran_opt.planning.params import (
 from htetran_opt.planning.pipeline import plan
 
 #: The flag of each plan parameter, for error messages that name what the user typed.
-FLAGS = {"solver": "--solver", "profile": "--profile", "tiling": "--tiling", "seed": "--seed",
+FLAGS = {"solver": "--solver", "objective": "--objective", "profile": "--profile",
+         "tiling": "--tiling", "seed": "--seed",
          "time_limit": "--time-limit", "closed": "--open", "travel": "--travel",
          "pose_choice": "--poses", "motion": "--mode", "speed": "--speed"}
 
@@ -44,6 +45,10 @@ def add_parser(sub) -> None:
                         ".txt text map, a ROS .yaml map or a .npy array")
     p.add_argument("--solver", default=d.solver,
                    help=f"solver or chain, see 'htetran-opt solvers' (default {d.solver})")
+    p.add_argument("--objective", default=d.objective, metavar="NAME",
+                   help="what the tour minimises: cost-weight (the paper's energy model), "
+                        "time [s], energy (motion energy [J], idle excluded) or weighted:W "
+                        f"(W x time + (1 - W) x energy, W in [0, 1]) (default {d.objective})")
     p.add_argument("--profile", default=d.profile, choices=PROFILES,
                    help=f"energy profile of the cost matrix (default {d.profile})")
     p.add_argument("--tiling", default=d.tiling, choices=TILING_METHODS,
@@ -72,7 +77,8 @@ def add_parser(sub) -> None:
 def params_from_args(args) -> PlanParams:
     """The plan parameters of the command line; a bad value names its flag."""
     try:
-        return PlanParams(solver=args.solver, profile=args.profile, tiling=args.tiling,
+        return PlanParams(solver=args.solver, objective=args.objective, profile=args.profile,
+                          tiling=args.tiling,
                           seed=args.seed, time_limit=args.time_limit, closed=not args.open,
                           travel=args.travel, pose_choice=args.poses, motion=args.mode,
                           speed=args.speed)
@@ -109,7 +115,7 @@ def summary_dict(doc: dict, written) -> dict:
     """The ``--json`` summary: the plan's headline figures and the files written."""
     traj = doc.get("trajectory") or {}
     keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
-            "idle_J", "mode", "speed")
+            "idle_J", "motion_energy_J", "mode", "speed")
     return {
         "map": doc["map"], "tiles": len(doc["tiles"]), "regions": len(doc["regions"]),
         "free_wedges": doc["free_wedges"], "covered_wedges": doc["covered_wedges"],

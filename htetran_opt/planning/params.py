@@ -36,8 +36,10 @@ __all__ = ["DEFAULT_SOLVER", "EXPORT_FORMATS", "MOTION_MODES", "OBJECTIVES", "PR
 DEFAULT_SOLVER = "nearest+oropt"
 #: How moves between tiles are priced and driven (``htetran_opt.planning.travel``).
 TRAVEL_MODES = ("geodesic", "straight")
-#: What the tour minimises. ``cost-weight`` is the paper's energy model (kg·m).
-OBJECTIVES = ("cost-weight",)
+#: What the tour minimises (``htetran_opt.planning.objectives``): ``cost-weight`` is the
+#: paper's energy model (kg·m), ``time`` the trajectory time [s], ``energy`` the motion energy
+#: [J, idle excluded], ``weighted:W`` W x time + (1 - W) x energy in one-cell-move units.
+OBJECTIVES = ("cost-weight", "time", "energy", "weighted:W")
 
 
 class ParamsError(HtetranError):
@@ -63,8 +65,23 @@ def _choice(name: str, value, allowed) -> str:
 
 
 def check_objective(value) -> str:
-    """An objective name from :data:`OBJECTIVES` (parametrised names are parsed here too)."""
-    return _choice("objective", value, OBJECTIVES)
+    """An objective name from :data:`OBJECTIVES`; ``weighted:W`` needs W in [0, 1] and comes
+    back normalised (``weighted:0.250`` -> ``weighted:0.25``)."""
+    if isinstance(value, str) and value.startswith("weighted"):
+        _, sep, w = value.partition(":")
+        try:
+            weight = float(w) if sep else math.nan
+        except ValueError:
+            weight = math.nan
+        if not (math.isfinite(weight) and 0.0 <= weight <= 1.0):
+            raise ParamsError("objective", f"weighted:W needs a weight W in [0, 1] (the share "
+                              f"of time), got {value!r}")
+        return f"weighted:{weight:g}"
+    if not isinstance(value, str) or value not in OBJECTIVES[:-1]:
+        hint = did_you_mean(value, OBJECTIVES) if isinstance(value, str) else ""
+        raise ParamsError("objective", f"expected one of {', '.join(OBJECTIVES)}, got "
+                          f"{value!r}{hint}")
+    return value
 
 
 def check_solver(name, options: Mapping[str, Any] | None = None) -> None:

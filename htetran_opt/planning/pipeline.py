@@ -18,6 +18,7 @@ from htetran_opt.errors import HtetranError
 from htetran_opt.maps.workspace import Workspace
 from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
+from htetran_opt.planning.objectives import objective_problem
 from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
     DEFAULT_SOLVER,
     TRAVEL_MODES,
@@ -218,6 +219,8 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             graph = WedgeGraph.build(ws)  # once per plan: every region shares it
         problem, lengths = region_problem(ws, tiles, index, model, closed,
                                           f"{ws.name}/region{r}", travel, graph)
+        # the solver minimises the chosen objective; the plan is priced in all of them
+        problem = objective_problem(problem, params.objective, robot, model, tiles.take(index))
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
         if problem_hook is not None:
             problem_hook(problem)

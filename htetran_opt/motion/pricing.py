@@ -1,0 +1,148 @@
+"""Time and motion energy of moves between tiles, in closed form (``trajectories.closed_form``).
+
+The same jerk-limited rest-to-rest profiles, loads and power model as the exported trajectory
+(:mod:`htetran_opt.motion.kinematics`), priced without planning or sampling:
+
+- :meth:`MovePricing.direct` / :meth:`MovePricing.matrices`: the direct sequential move of tile
+  s to tile g (shape change at s, turn in place, straight drive of the given length), for
+  candidate lists or whole matrices. Per shape pair the shape change is a table look-up, the
+  turn and the drive one closed-form profile each, so a 2,000-tile matrix takes seconds.
+- :meth:`MovePricing.segments` / :func:`motion_prices`: the segments of a built trajectory
+  (whatever motion planned them), priced segment by segment: the check that the closed form
+  and the exported trajectory agree.
+
+Energies are without idle power (the motion energy); idle energy is ``idle_W x time``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+import trajectories as tj
+from htetran_opt.model.lattice import MORPHOLOGIES
+from htetran_opt.model.morphology import servo_angles_rad
+from htetran_opt.model.robot import Robot
+from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model
+from trajectories.closed_form import rest_to_rest, segment_cost
+
+_N = len(MORPHOLOGIES)
+
+
+@dataclass(frozen=True, eq=False)
+class MovePricing:
+    """Closed-form prices of one robot's moves (build with :meth:`of`)."""
+
+    limits: tj.Limits
+    power: tj.PowerModel
+    coef: np.ndarray  # (5, 5, 5, N_FEATURES): per (source, destination) shape
+    shape_time: np.ndarray  # (5, 5) [s] of the hinge phase
+    shape_energy: np.ndarray  # (5, 5) [J]
+    cell_time: float  # [s] of a straight one-cell move (the unit of weighted objectives)
+    cell_energy: float  # [J]
+
+    @classmethod
+    def of(cls, robot: Robot) -> MovePricing:
+        return _pricing(robot)
+
+    def turn(self, dpsi: np.ndarray, dst_morph: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Time and energy of turns by ``dpsi`` [rad, wrapped here] in the destination shape."""
+        d = np.abs(tj.wrap_angle(np.asarray(dpsi, dtype=float)))
+        d = np.where(d <= 1e-12, 0.0, d)
+        t, w, a2 = rest_to_rest(d, *self.limits.heading.as_tuple())
+        c = self.coef[0, np.asarray(dst_morph), 1]  # heading row: levers of the dst shape
+        e = c[..., 0] * d + c[..., 1] * 0.5 * w * w + c[..., 2] * a2 + c[..., 4] * np.where(
+            d > 0.0, t, 0.0)
+        return t, e
+
+    def drive(self, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Time and energy of straight rest-to-rest drives of ``length`` [m]."""
+        d = np.asarray(length, dtype=float)
+        d = np.where(np.abs(d) <= 1e-12, 0.0, np.abs(d))
+        t, w, a2 = rest_to_rest(d, *self.limits.planar.as_tuple())
+        c = self.coef[0, 0, 0]  # the planar loads do not depend on the shapes
+        e = c[0] * d + c[1] * 0.5 * w * w + c[2] * a2 + c[4] * np.where(d > 0.0, t, 0.0)
+        return t, e
+
+    def direct(self, tiles, src, dst, length=None) -> tuple[np.ndarray, np.ndarray]:
+        """Time [s] and motion energy [J] of the direct sequential moves ``src[i] -> dst[i]``
+        between tiles (``Tiles``); ``length`` [m] the distance driven (default: straight
+        between the waypoints)."""
+        src, dst = np.asarray(src), np.asarray(dst)
+        if length is None:
+            length = np.linalg.norm(tiles.xy[dst] - tiles.xy[src], axis=-1)
+        ms, md = tiles.morph[src], tiles.morph[dst]
+        t_turn, e_turn = self.turn(tiles.heading[dst] - tiles.heading[src], md)
+        t_drive, e_drive = self.drive(length)
+        t = self.shape_time[ms, md] + t_turn + t_drive
+        e = self.shape_energy[ms, md] + e_turn + e_drive
+        same = src == dst
+        return np.where(same, 0.0, t), np.where(same, 0.0, e)
+
+    def matrices(self, tiles, factor: np.ndarray | None = None, chunk: int = 512
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """Dense (n, n) time and motion-energy matrices of direct moves (row = source);
+        ``factor`` (n, n) scales the straight distance (travel around obstacles)."""
+        n = len(tiles)
+        times, energies = np.empty((n, n)), np.empty((n, n))
+        cols = np.arange(n)
+        for lo in range(0, n, chunk):
+            hi = min(n, lo + chunk)
+            rows = np.arange(lo, hi)
+            src = np.repeat(rows, n)
+            dst = np.tile(cols, hi - lo)
+            length = np.linalg.norm(tiles.xy[dst] - tiles.xy[src], axis=-1)
+            if factor is not None:
+                length = length * np.asarray(factor)[lo:hi].ravel()
+            t, e = self.direct(tiles, src, dst, length)
+            times[lo:hi], energies[lo:hi] = t.reshape(-1, n), e.reshape(-1, n)
+        return times, energies
+
+    def segments(self, q_start, q_goal, coefficients, mode: str = "sequential"):
+        """Closed-form time and motion energy of trajectory segments (see
+        :func:`trajectories.closed_form.segment_cost`)."""
+        return segment_cost(q_start, q_goal, self.limits, coefficients, mode)
+
+
+@cache
+def _pricing(robot: Robot) -> MovePricing:
+    limits, power = robot_limits(robot), robot_power_model(robot)
+    table = _loads_table(robot)
+    coef = np.array([[table[i][j].coefficients(power) for j in range(_N)] for i in range(_N)])
+    servo = servo_angles_rad(robot)
+    q0 = np.zeros((_N * _N, 6))
+    q1 = np.zeros((_N * _N, 6))
+    q0[:, 3:] = np.repeat(servo, _N, axis=0)
+    q1[:, 3:] = np.tile(servo, (_N, 1))
+    t, e = segment_cost(q0, q1, limits, coef.reshape(_N * _N, 5, -1))
+    probe = MovePricing(limits, power, coef, t.reshape(_N, _N), e.reshape(_N, _N), 1.0, 1.0)
+    ct, ce = probe.drive(np.array([robot.cell_size_m]))
+    return MovePricing(limits, power, coef, t.reshape(_N, _N), e.reshape(_N, _N), float(ct[0]),
+                       float(ce[0]))
+
+
+def motion_prices(motion, pricing: MovePricing) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per region tour of a :class:`~htetran_opt.motion.assemble.Motion`: closed-form time
+    and motion energy of each of its trajectory segments, from the segments' own end poses and
+    loads (the independent check of the sampled report)."""
+    out = []
+    for tour in motion.tours:
+        segs = tour.trajectory.segments
+        if not segs:
+            out.append((np.zeros(0), np.zeros(0)))
+            continue
+        cache_: dict[int, np.ndarray] = {}
+        coef = np.stack([cache_.setdefault(id(ld), ld.coefficients(motion.power_model))
+                         for ld in tour.loads])
+        q0 = np.array([s.q_start for s in segs])
+        q1 = np.array([s.q_goal for s in segs])
+        modes = np.array([s.mode for s in segs])
+        t, e = np.zeros(len(segs)), np.zeros(len(segs))
+        for mode in ("sequential", "blended"):
+            sel = np.flatnonzero(modes == mode)
+            if sel.size:
+                t[sel], e[sel] = segment_cost(q0[sel], q1[sel], motion.limits, coef[sel], mode)
+        out.append((t, e))
+    return out

@@ -1,0 +1,126 @@
+"""Objectives: closed-form move prices against the exported trajectory, the objective names,
+and the solver minimising the chosen objective."""
+
+import numpy as np
+import pytest
+
+import trajectories as tj
+from htetran_opt.maps.workspace import from_text
+from htetran_opt.model.robot import load_robot
+from htetran_opt.motion.assemble import plan_motion
+from htetran_opt.motion.pricing import MovePricing, motion_prices
+from htetran_opt.planning.objectives import combine, weight_of
+from htetran_opt.planning.params import ParamsError, PlanParams
+from htetran_opt.planning.pipeline import plan
+
+ROOM = """\
+..........
+..........
+....##....
+..........
+..........
+"""
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot()
+
+
+@pytest.fixture(scope="module")
+def plans(robot):
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    out = {}
+    for obj in ("cost-weight", "time", "energy"):
+        out[obj] = plan(ws, robot, PlanParams(objective=obj, solver="nearest+oropt", seed=0))
+    return out
+
+
+def test_every_priced_move_within_one_percent_of_its_trajectory(plans, robot):
+    pricing = MovePricing.of(robot)
+    for p in plans.values():
+        motion = plan_motion(p)
+        for tour, (t, e) in zip(motion.tours, motion_prices(motion, pricing), strict=True):
+            # a move is every segment between two tiles (a planned move can have several)
+            moves: dict[tuple[int, int], list[int]] = {}
+            for r in tour.records:
+                moves.setdefault((r["from"], r["to"]), []).append(r["index"])
+            assert len(moves) >= len(tour.tiles) - 1
+            for segs in moves.values():
+                time_traj = sum(tour.records[k]["duration_s"] for k in segs)
+                energy_traj = float(tour.report.segment_motion_J[segs].sum())
+                assert t[segs].sum() == pytest.approx(time_traj, rel=0.01)
+                assert e[segs].sum() == pytest.approx(energy_traj, rel=0.01)
+            # and the whole tour: times to rounding, energies to the sampling
+            assert t.sum() == pytest.approx(tour.report.time_s, rel=1e-9)
+            assert e.sum() == pytest.approx(tour.report.motion_J, rel=1e-3)
+
+
+def test_direct_move_price_against_a_built_trajectory(robot):
+    # square -> parallelogram with a quarter turn and a 0.9 m drive, built and integrated
+    from htetran_opt.motion.kinematics import poses, segment_loads
+
+    pricing = MovePricing.of(robot)
+    q = poses([0, 4], [[0.0, 0.0], [0.54, 0.72]], [0.0, np.pi / 2], robot)
+    traj = tj.build_trajectory(q, pricing.limits)
+    loads = segment_loads(robot, "square", "parallelogram")
+    rep = tj.energy(traj, loads, pricing.power, rate_hz=400)
+
+    class Two:  # the two tiles as the pricing sees them
+        morph = np.array([0, 4])
+        xy = q[:, :2]
+        heading = q[:, 2]
+
+    t, e = pricing.direct(Two, np.array([0]), np.array([1]))
+    assert t[0] == pytest.approx(traj.duration, rel=1e-9)
+    assert e[0] == pytest.approx(rep.motion_J, rel=1e-3)
+    assert rep.transformation_J > rep.orientation_J > 0.0  # a real shape change and turn
+
+
+def test_matrices_agree_with_direct_and_scale(robot):
+    pricing = MovePricing.of(robot)
+
+    class Tiles:
+        morph = np.array([0, 1, 2, 3, 4, 0])
+        xy = np.random.default_rng(0).uniform(0, 3, (6, 2))
+        heading = np.array([0, 1, 2, 3, 0, 1]) * np.pi / 2
+
+        def __len__(self):
+            return 6
+
+    T, E = pricing.matrices(Tiles(), chunk=4)
+    a, b = np.nonzero(~np.eye(6, dtype=bool))
+    t, e = pricing.direct(Tiles, a, b)
+    assert np.allclose(T[a, b], t) and np.allclose(E[a, b], e)
+    assert (np.diag(T) == 0).all() and (T[a, b] > 0).all()
+    T2, _ = pricing.matrices(Tiles(), factor=np.full((6, 6), 2.0))
+    assert (T2[a, b] > T[a, b]).all()  # longer drives take longer
+
+
+def test_objective_names_and_weights():
+    assert PlanParams(objective="weighted:0.250").objective == "weighted:0.25"
+    assert weight_of("time") == 1.0 and weight_of("energy") == 0.0
+    assert weight_of("weighted:0.25") == 0.25
+    with pytest.raises(ParamsError, match="did you mean 'time'"):
+        PlanParams(objective="tme")
+    for bad in ("weighted:1.5", "weighted:-0.1", "weighted", "weighted:nan", "weighted:x"):
+        with pytest.raises(ParamsError, match=r"W in \[0, 1\]"):
+            PlanParams(objective=bad)
+
+
+def test_weighted_objective_mixes_time_and_energy(robot):
+    pricing = MovePricing.of(robot)
+    t, e = np.array([pricing.cell_time, 0.0]), np.array([0.0, pricing.cell_energy])
+    assert combine("weighted:1", pricing, t, e).tolist() == [1.0, 0.0]
+    assert combine("weighted:0", pricing, t, e).tolist() == [0.0, 1.0]
+    assert combine("weighted:0.25", pricing, t, e) == pytest.approx([0.25, 0.75])
+
+
+def test_solver_minimises_the_chosen_objective(plans, robot):
+    rep = {k: plan_motion(p).totals() for k, p in plans.items()}
+    assert rep["time"]["time_s"] <= rep["cost-weight"]["time_s"] * 1.02
+    assert rep["energy"]["motion_energy_J"] <= rep["cost-weight"]["motion_energy_J"] * 1.02
+    # the tour cost the solver reports is in the objective's units
+    assert plans["cost-weight"].cost.total > 0
+    r_time = plans["time"].tours[0].result
+    assert r_time.cost == pytest.approx(rep["time"]["time_s"], rel=0.5)
