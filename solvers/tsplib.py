@@ -300,3 +300,19 @@ def read_tour(path: str | Path) -> tuple[int, ...]:
     if isinstance(out, TSPLIBInstance):
         raise TSPLIBError(f"{source}: is a {out.type} file, not a TOUR file")
     return out
+
+
+def format_tour(order, name: str, comment: str | None = None) -> str:
+    """A TSPLIB TOUR file of ``order`` (0-based node indices): NAME, TYPE: TOUR, DIMENSION,
+    TOUR_SECTION with 1-based nodes, -1, EOF. ``read_tour`` reads it back."""
+    nodes = [int(v) for v in order]
+    if sorted(nodes) != list(range(len(nodes))):
+        raise TSPLIBError(f"tour {name!r}: the order must list every node 0..n-1 exactly once")
+    clean = " ".join(str(name).split()) or "tour"
+    lines = [f"NAME : {clean}"]
+    if comment:
+        lines.append(f"COMMENT : {' '.join(comment.split())}")
+    lines += ["TYPE : TOUR", f"DIMENSION : {len(nodes)}", "TOUR_SECTION"]
+    lines += [str(v + 1) for v in nodes]
+    lines += ["-1", "EOF", ""]
+    return "\n".join(lines)

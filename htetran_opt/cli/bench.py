@@ -37,7 +37,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", default="bench_out", help="output folder (default: bench_out)")
     p.add_argument("--sizes", default=None,
                    help="generated suite: comma-separated tile counts (default 20,50,100)")
-    p.add_argument("--tsplib-dir", default=None, help="tsplib suite: folder of TSPLIB files")
+    p.add_argument("--tsplib-dir", default=None,
+                   help="tsplib suite: folder of TSPLIB files (default: none)")
     p.add_argument("--max-n", type=int, default=DEFAULT_MAX_N,
                    help=f"tsplib suite: largest dimension taken (default {DEFAULT_MAX_N})")
     p.add_argument("--profile", default="paper", choices=PROFILES,

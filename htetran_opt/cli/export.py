@@ -104,7 +104,7 @@ def add_parser(sub) -> None:
     p.add_argument("--robot", default=None,
                    help="robot description TOML (limits, masses, power; default: built-in)")
     add_motion_options(p, export_flag=None)
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args) -> int:

@@ -12,6 +12,7 @@ import time
 
 import solvers
 from htetran_opt import __version__
+from htetran_opt.cli import logs
 from htetran_opt.errors import HtetranError
 from solvers import stop
 
@@ -45,6 +46,8 @@ class Progress:
         self.name = None
 
 
+VERBOSE_HELP = "log what the library does on stderr (-v info, -vv debug)"
+
 #: Subcommands that live in their own modules: each has add_parser(sub) and run(args).
 COMMAND_MODULES: dict[str, str] = {"plan": "plan", "solvers": "list_solvers", "tsp": "tsp",
                                    "train": "train", "export": "export", "bench": "bench"}
@@ -59,9 +62,13 @@ def _command_module(command: str):
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="htetran-opt", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=__version__)
+    parser.add_argument("-v", "--verbose", action="count", default=0, help=VERBOSE_HELP)
     sub = parser.add_subparsers(dest="command", required=True)
     for command in COMMAND_MODULES:
         _command_module(command).add_parser(sub)
+    for sp in sub.choices.values():  # also after the command: htetran-opt plan -v
+        sp.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS,
+                        help=VERBOSE_HELP)
     return parser
 
 
@@ -69,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.progress = Progress(getattr(args, "quiet", False))
+    logs.configure(args.verbose)
     from htetran_opt.cli import interrupts
 
     try:

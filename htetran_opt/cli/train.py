@@ -33,16 +33,18 @@ def add_parser(subparsers) -> None:
     p.add_argument("--steps", type=int, default=2000, help="batches in all (default 2000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--out", default="rl_ppo.pt", help="checkpoint file (default rl_ppo.pt)")
-    p.add_argument("--resume", default=None, metavar="CKPT", help="continue from a checkpoint")
+    p.add_argument("--resume", default=None, metavar="CKPT",
+                   help="continue from a checkpoint (default: start afresh)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--curriculum", default=None, metavar="N1,N2,...",
-                   help="tile counts trained in turn, equal shares of the steps (e.g. 20,50)")
+                   help="tile counts trained in turn, equal shares of the steps (e.g. 20,50; "
+                        "default: --tiles only)")
     p.add_argument("--device", default=None, help="torch device (default: cuda if present, "
                                                   "else cpu)")
     p.add_argument("--val-size", type=int, default=32, help="validation tilesets (default 32)")
     p.add_argument("--pool", type=int, default=256, help="tilesets in the pool (default 256)")
     p.add_argument("--time-limit", type=float, default=None,
-                   help="stop after this many seconds (with a checkpoint)")
+                   help="stop after this many seconds (with a checkpoint; default: no limit)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="a PPOConfig setting, repeatable (e.g. --set epochs=2)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -1,17 +1,20 @@
 """``htetran-opt tsp FILE``: solve a TSPLIB file with any registered solver or chain.
 
-``--json`` prints one object with ``cost``, ``order``, ``status``, ``lower_bound`` (or null) and
-``wall_time_s`` (plus ``solver``, ``gap`` and ``message``). Solver options go through
+``--json`` prints one object with ``cost``, ``order``, ``status``, ``lower_bound`` (or null)
+and ``wall_time_s`` (plus ``solver``, ``gap`` and ``message``). Solver options go through
 ``--option KEY=VALUE`` (the value is read as JSON when it parses, else as a string).
+``--out FILE.tour`` writes the order as a TSPLIB TOUR file (``solvers.tsplib.format_tour``).
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import solvers
-from solvers.tsplib import read_tsplib
+from htetran_opt.files.outdir import write_all
+from solvers.tsplib import format_tour, read_tsplib
 
 DEFAULT_SOLVER = "nearest+2opt+oropt"
 
@@ -25,13 +28,17 @@ def add_parser(subparsers) -> None:
     p.add_argument("file", help="TSPLIB file (TSP or ATSP)")
     p.add_argument("--solver", default=DEFAULT_SOLVER,
                    help=f"solver or chain like 'aco+oropt' (default {DEFAULT_SOLVER})")
-    p.add_argument("--time-limit", type=float, default=None, help="time limit per stage [s]")
+    p.add_argument("--time-limit", type=float, default=None,
+                   help="time limit per stage [s] (default: each solver's own)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                    help="solver option, repeatable (e.g. --option runs=1)")
     p.add_argument("--open", action="store_true", help="open path instead of a closed tour")
-    p.add_argument("--start", type=int, default=None, help="fixed first node (0-based)")
+    p.add_argument("--start", type=int, default=None,
+                   help="fixed first node (0-based; default: none)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--out", default=None, metavar="FILE.tour",
+                   help="write the tour as a TSPLIB TOUR file (1-based nodes; default: none)")
 
 
 def _options(pairs: list[str]) -> dict:
@@ -57,6 +64,11 @@ def run(args) -> int:
                                       features=problem.features, name=problem.name)
         result = solvers.solve(problem, args.solver, time_limit=args.time_limit,
                                seed=args.seed, **_options(args.option))
+        if args.out is not None:
+            text = format_tour(result.order, Path(args.out).name,
+                               f"{inst.name} by {result.solver}, cost {result.cost:.10g}")
+            out = Path(args.out)
+            write_all(out.parent, {out.name: lambda p: p.write_text(text)})
     except solvers.SolverError as exc:
         print(f"htetran-opt: error: {exc}", file=sys.stderr)
         return 2

@@ -123,7 +123,7 @@ class PlanParams:
     tiling: str = "auto"  # tiling method, see TILING_METHODS
     time_limit: float | None = None  # per solver stage [s]; None: each solver's default
     tiling_time_limit: float = 5.0  # [s]
-    seed: int = 0  # one seed for the tiler and the solver
+    seed: int = 0  # one seed for the tiler and the solver (>= 0)
     closed: bool = True  # a closed tour (back to the first tile) or an open path
     travel: str = "geodesic"  # see TRAVEL_MODES
     pose_choice: bool = False  # choose each tile's configuration together with the order
@@ -156,8 +156,8 @@ class PlanParams:
         set_("time_limit", _seconds("time_limit", self.time_limit, optional=True))
         set_("tiling_time_limit", _seconds("tiling_time_limit", self.tiling_time_limit,
                                            optional=False))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int):
-            raise ParamsError("seed", f"expected an integer, got {self.seed!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ParamsError("seed", f"expected a non-negative integer, got {self.seed!r}")
         _flag("closed", self.closed)
         _flag("pose_choice", self.pose_choice)
         s = self.speed

@@ -194,8 +194,11 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         raise HtetranError("plan(): the given tiling belongs to another workspace")
     timings["tiling"] = time.perf_counter() - t0
     tiles = tiles_from_tiling(tiling)
+    log.info("tiling (%s): %d tiles, %d free wedges uncovered, %.2f s", tiling.method,
+             len(tiles), len(tiling.uncovered), timings["tiling"])
     model = EnergyModel.build(robot, profile)
-    chain = solvers.api.parse_chain(solver)
+    chain = solvers.parse_chain(solver) if hasattr(solvers, "parse_chain") else \
+        solvers.api.parse_chain(solver)
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
                            f"{DENSE_MAX_TILES} tiles")
@@ -229,6 +232,8 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
                                **solver_options)
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
+        log.info("region %d: %d tiles toured by %s: %s, cost %.6g, %.2f s", r, len(index),
+                 result.solver, result.status.value, result.cost, result.wall_time_s)
         t1 = time.perf_counter()
         tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed)
         timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
@@ -250,4 +255,6 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         region_costs.append(tour[1])
     cost = sum(region_costs, CostBreakdown())
     timings["total"] = time.perf_counter() - t0
+    log.info("plan: cost %.6g over %d region tour(s), %.2f s", cost.total, len(tours),
+             timings["total"])
     return Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params)
