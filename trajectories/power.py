@@ -8,6 +8,7 @@ rate ``w`` and acceleration ``al`` a block moves at ``v = r_b w``, ``a = r_b al`
 **Wheel drive** (planar and heading groups; every block has its own steered, driven wheel)::
 
     F_b   = m_b a + mu_r m_b g sgn(v)             traction force: inertia + rolling resistance
+                                                  (mu_t in place of mu_r while turning)
     P     = (mu_r m_b g |v| + max(0, m_b a v)) / eta_d      mechanical power, no regeneration
           + k_d F_b^2                             copper loss of the block's motor
 
@@ -61,6 +62,8 @@ class PowerModel:
     - ``idle_power_W``: drawn the whole time, moving or not.
     - ``copper_coefficient_W_per_N2`` k_d: R / (N per A)^2 of a block's drive motor.
     - ``drive_efficiency`` eta_d in (0, 1]: gears and driver, mechanical power over electrical.
+    - ``turn_friction_coefficient`` mu_t: takes mu_r's place in a turn (heading group): the
+      wheels scrub while the robot turns in place.
     - ``servo_friction_coefficient`` mu_s: drag of a swung block's wheel over the floor
       (sideways scrub and caster steering; larger than rolling).
     - ``servo_efficiency`` eta_s in (0, 1].
@@ -73,6 +76,7 @@ class PowerModel:
     idle_power_W: float = 5.0
     copper_coefficient_W_per_N2: float = 0.07
     drive_efficiency: float = 0.7
+    turn_friction_coefficient: float = 0.03
     servo_friction_coefficient: float = 0.3
     servo_efficiency: float = 0.5
     servo_copper_W_per_Nm2: float = 2.0
@@ -154,8 +158,8 @@ class Loads:
             m = np.array([p[0] for p in pairs])
             r = np.array([p[1] for p in pairs])
             if g in DRIVE_GROUPS:
-                mu, eta, k = model.rolling_coefficient, model.drive_efficiency, \
-                    model.copper_coefficient_W_per_N2
+                mu = model.rolling_coefficient if g == 0 else model.turn_friction_coefficient
+                eta, k = model.drive_efficiency, model.copper_coefficient_W_per_N2
                 inertia, rolling = m * r, mu * m * g0  # per motor: N per unit al, N
                 out[g] = (
                     float(np.sum(rolling * r)) / eta,
