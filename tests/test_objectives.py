@@ -57,19 +57,29 @@ def test_every_priced_move_within_one_percent_of_its_trajectory(plans, robot):
 
 
 def test_direct_move_price_against_a_built_trajectory(robot):
-    # square -> parallelogram with a quarter turn and a 0.9 m drive, built and integrated
-    from htetran_opt.motion.kinematics import poses, segment_loads
+    # square -> parallelogram with a quarter turn and a 0.9 m drive, built the way the planner
+    # moves (one swing per segment along the shape path, then the turn and the drive)
+    from htetran_opt.model.lattice import MORPHOLOGIES
+    from htetran_opt.model.morphology import servo_angles_rad
+    from htetran_opt.motion.kinematics import segment_loads
+    from htetran_opt.motion.primitives import lattice
 
     pricing = MovePricing.of(robot)
-    q = poses([0, 4], [[0.0, 0.0], [0.54, 0.72]], [0.0, np.pi / 2], robot)
-    traj = tj.build_trajectory(q, pricing.limits)
-    loads = segment_loads(robot, "square", "parallelogram")
+    servo = servo_angles_rad(robot)
+    path = lattice(servo).shape_path[(0, 4)]
+    assert len(path) >= 3  # a real multi-swing shape change
+    start, goal = np.array([0.0, 0.0, 0.0]), np.array([0.54, 0.72, np.pi / 2])
+    wp = [np.r_[start, servo[m]] for m in path] + [np.r_[goal, servo[4]]]
+    wp.pop(-2)  # the last swing shares its segment with the turn and the drive
+    traj = tj.build_trajectory(np.array(wp), pricing.limits)
+    loads = [segment_loads(robot, MORPHOLOGIES[u], MORPHOLOGIES[w])
+             for u, w in zip(path[:-1], path[1:], strict=True)]
     rep = tj.energy(traj, loads, pricing.power, rate_hz=400)
 
     class Two:  # the two tiles as the pricing sees them
         morph = np.array([0, 4])
-        xy = q[:, :2]
-        heading = q[:, 2]
+        xy = np.array([start[:2], goal[:2]])
+        heading = np.array([start[2], goal[2]])
 
     t, e = pricing.direct(Two, np.array([0]), np.array([1]))
     assert t[0] == pytest.approx(traj.duration, rel=1e-9)

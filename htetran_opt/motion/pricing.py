@@ -3,10 +3,12 @@
 The same jerk-limited rest-to-rest profiles, loads and power model as the exported trajectory
 (:mod:`htetran_opt.motion.kinematics`), priced without planning or sampling:
 
-- :meth:`MovePricing.direct` / :meth:`MovePricing.matrices`: the direct sequential move of tile
-  s to tile g (shape change at s, turn in place, straight drive of the given length), for
-  candidate lists or whole matrices. Per shape pair the shape change is a table look-up, the
-  turn and the drive one closed-form profile each, so a 2,000-tile matrix takes seconds.
+- :meth:`MovePricing.direct` / :meth:`MovePricing.matrices`: the direct move of tile s to tile
+  g as the whole-body planner makes it (:mod:`htetran_opt.motion.moves`: swings along the
+  shape path at s, one hinge per rest-to-rest segment; quarter turns in place; a straight
+  drive of the given length), for candidate lists or whole matrices. Per shape pair the shape
+  change is a table look-up, the turn and the drive closed-form profiles, so a 2,000-tile
+  matrix takes seconds.
 - :meth:`MovePricing.segments` / :func:`motion_prices`: the segments of a built trajectory
   (whatever motion planned them), priced segment by segment: the check that the closed form
   and the exported trajectory agree.
@@ -26,6 +28,7 @@ from htetran_opt.model.lattice import MORPHOLOGIES
 from htetran_opt.model.morphology import servo_angles_rad
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model
+from htetran_opt.motion.primitives import lattice
 from trajectories.closed_form import rest_to_rest, segment_cost
 
 _N = len(MORPHOLOGIES)
@@ -48,14 +51,19 @@ class MovePricing:
         return _pricing(robot)
 
     def turn(self, dpsi: np.ndarray, dst_morph: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Time and energy of turns by ``dpsi`` [rad, wrapped here] in the destination shape."""
+        """Time and energy of turns in place by ``dpsi`` [rad, wrapped here] in the destination
+        shape. The whole-body planner turns in quarter turns, each rest to rest
+        (:mod:`htetran_opt.motion.moves`); a turn that is not a multiple of a quarter is one
+        profile."""
         d = np.abs(tj.wrap_angle(np.asarray(dpsi, dtype=float)))
-        d = np.where(d <= 1e-12, 0.0, d)
-        t, w, a2 = rest_to_rest(d, *self.limits.heading.as_tuple())
+        quarters = np.rint(d / (np.pi / 2))
+        on_grid = np.abs(d - quarters * np.pi / 2) <= 1e-9
+        step = np.where(on_grid, np.pi / 2, d)
+        count = np.where(on_grid, quarters, (d > 1e-12).astype(float))
+        t, w, a2 = rest_to_rest(step, *self.limits.heading.as_tuple())
         c = self.coef[0, np.asarray(dst_morph), 1]  # heading row: levers of the dst shape
-        e = c[..., 0] * d + c[..., 1] * 0.5 * w * w + c[..., 2] * a2 + c[..., 4] * np.where(
-            d > 0.0, t, 0.0)
-        return t, e
+        e = c[..., 0] * step + c[..., 1] * 0.5 * w * w + c[..., 2] * a2 + c[..., 4] * t
+        return count * t, count * e
 
     def drive(self, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Time and energy of straight rest-to-rest drives of ``length`` [m]."""
@@ -112,15 +120,25 @@ def _pricing(robot: Robot) -> MovePricing:
     table = _loads_table(robot)
     coef = np.array([[table[i][j].coefficients(power) for j in range(_N)] for i in range(_N)])
     servo = servo_angles_rad(robot)
+    # one swing: a rest-to-rest hinge segment between neighbouring shapes, with its own loads
     q0 = np.zeros((_N * _N, 6))
     q1 = np.zeros((_N * _N, 6))
     q0[:, 3:] = np.repeat(servo, _N, axis=0)
     q1[:, 3:] = np.tile(servo, (_N, 1))
-    t, e = segment_cost(q0, q1, limits, coef.reshape(_N * _N, 5, -1))
-    probe = MovePricing(limits, power, coef, t.reshape(_N, _N), e.reshape(_N, _N), 1.0, 1.0)
+    t1, e1 = segment_cost(q0, q1, limits, coef.reshape(_N * _N, 5, -1))
+    t1, e1 = t1.reshape(_N, _N), e1.reshape(_N, _N)
+    # a shape change swings along the planner's shape path, one hinge (one segment) at a time
+    paths = lattice(servo).shape_path
+    t, e = np.zeros((_N, _N)), np.zeros((_N, _N))
+    for i in range(_N):
+        for j in range(_N):
+            path = paths.get((i, j), (i, j))
+            for u, w in zip(path[:-1], path[1:], strict=True):
+                t[i, j] += t1[u, w]
+                e[i, j] += e1[u, w]
+    probe = MovePricing(limits, power, coef, t, e, 1.0, 1.0)
     ct, ce = probe.drive(np.array([robot.cell_size_m]))
-    return MovePricing(limits, power, coef, t.reshape(_N, _N), e.reshape(_N, _N), float(ct[0]),
-                       float(ce[0]))
+    return MovePricing(limits, power, coef, t, e, float(ct[0]), float(ce[0]))
 
 
 def motion_prices(motion, pricing: MovePricing) -> list[tuple[np.ndarray, np.ndarray]]:
