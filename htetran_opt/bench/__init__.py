@@ -4,9 +4,11 @@
 >>> suite = resolve_suite("paper", seeds=1, solver_names=["zigzag", "aco"])
 >>> rows = run_bench(suite, "bench_out", jobs=2)
 
-Modules: :mod:`.suites` (what to run), :mod:`.runner` (the tasks and the driver),
-:mod:`.executors` (in-process, process pool, Ray), :mod:`.pareto` (flags, aggregates),
-:mod:`.report` (CSV, Markdown, plots).
+Modules: :mod:`.suites` (what to run; a run's configuration is a
+:class:`~htetran_opt.planning.params.PlanParams`), :mod:`.runner` (the tasks and the driver),
+:mod:`.records` (what the tasks return), :mod:`.metrics` (energy, time, distance, tiling id),
+:mod:`.gaps` (optima and bounds), :mod:`.executors` (in-process, process pool, Ray),
+:mod:`.pareto` (flags, aggregates), :mod:`.report` (CSV, Markdown, plots).
 """
 
 from __future__ import annotations

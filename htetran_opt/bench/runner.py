@@ -1,7 +1,7 @@
 """Running a suite: instances (tilings, TSPLIB problems), lower bounds, then the runs.
 
 Three kinds of task, all module-level functions that never raise (a failure comes back as a
-record with its error), so any executor can run them:
+record with its error; the records are typed, :mod:`.records`), so any executor can run them:
 
 * :func:`instance_task` per map × seed (one tiling shared by every solver of that seed, so
   the solvers compare on the same waypoints) or per TSPLIB file (its problem and the known
@@ -13,14 +13,12 @@ record with its error), so any executor can run them:
   :mod:`htetran_opt.motion`, the plan.png bytes.
 
 :func:`run_suite` drives them on an executor and returns one row (a dict, the CSV columns) per
-run, in suite order whatever order they finished in.
+run, in suite order whatever order they finished in. What a run measures besides the solver's
+result is in :mod:`.metrics`, what its gap is measured against in :mod:`.gaps`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import io
-import math
 import re
 import sys
 import time
@@ -28,9 +26,17 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 import solvers
+from htetran_opt.bench.gaps import fill_gap, tsplib_reference
+from htetran_opt.bench.metrics import (
+    path_length,
+    png_bytes,
+    tiling_capped,
+    tiling_hash,
+    trajectory_metrics,
+    uncovered_share,
+)
+from htetran_opt.bench.records import Bound, Instance, RunOutcome
 from htetran_opt.bench.suites import GENERATORS, Config, RunSpec, Suite
 
 #: CSV columns, in order (see the README, "Benchmarks").
@@ -54,27 +60,6 @@ TIMING_COLUMNS = ("compute_time_s", "tiling_time_s", "tiling_capped", "motion_ti
 def _err(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
-
-
-# --------------------------------------------------------------------------- trajectory adapter
-
-
-def trajectory_metrics(plan, mode: str = "sequential") -> dict[str, float] | None:
-    """Energy [J], time [s] and the energy split of ``plan``'s trajectories, from
-    :mod:`htetran_opt.motion` (``plan_motion(plan).totals()``); None when that module is
-    not available (the columns are then left empty, never estimated)."""
-    try:
-        from htetran_opt.motion.assemble import plan_motion
-    except ImportError:
-        return None
-    tot = plan_motion(plan, mode=mode).totals()
-    return {
-        "energy_J": tot["energy_J"],
-        "energy_translation_J": tot["translation_J"],
-        "energy_transformation_J": tot["transformation_J"],
-        "energy_orientation_J": tot["orientation_J"],
-        "time_s": tot["time_s"],
-    }
 
 
 # --------------------------------------------------------------------------- maps and plans
@@ -107,84 +92,10 @@ def plan_on_tiling(tiling, robot, config: Config, seed: int, *, solver: str | No
                 problem_hook=None if capture is None else capture.append)
 
 
-def tiling_hash(tiling) -> str:
-    h = hashlib.sha1()
-    for a in (tiling.workspace.free, tiling.morph, tiling.rot, tiling.offset, tiling.region,
-              tiling.uncovered):
-        arr = np.ascontiguousarray(a)
-        h.update(str(arr.shape).encode())
-        h.update(arr.tobytes())
-    return h.hexdigest()[:16]
-
-
-def path_length(plan) -> float:
-    """2-D distance driven [m]: the routed move lengths (straight where not routed); a closed
-    tour includes its return."""
-    total = 0.0
-    xy = plan.tiles.xy
-    for tour in plan.tours:
-        moves = getattr(tour, "moves", None)
-        if moves:
-            total += float(sum(m.length_m for m in moves))
-            continue
-        order = list(tour.order)
-        if len(order) < 2:
-            continue
-        pts = xy[order + ([order[0]] if plan.closed and len(order) > 2 else [])]
-        total += float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-    return total
-
-
-# --------------------------------------------------------------------------- TSPLIB references
-
-
-def read_optima_file(path: Path) -> dict[str, float]:
-    """``name ... value`` lines (comments after ``#``): the last number on a line is the
-    optimum of the instance named by its first token (OPTIMA.txt, ``name : value``, ...)."""
-    out = {}
-    for line in path.read_text(errors="replace").splitlines():
-        line = line.split("#", 1)[0].replace(":", " ").strip()
-        if not line:
-            continue
-        tokens = line.split()
-        if len(tokens) < 2:
-            continue
-        for tok in reversed(tokens[1:]):
-            try:
-                value = float(tok)
-            except ValueError:
-                continue
-            if math.isfinite(value):
-                out[tokens[0]] = value
-            break
-    return out
-
-
-_OPTIMA_NAMES = ("OPTIMA.txt", "optima.txt", "solutions", "solutions.txt", "bestSolutions.txt")
-
-
-def tsplib_reference(path: Path, problem) -> tuple[float, str] | None:
-    """The proven optimum of a TSPLIB file: from an OPTIMA.txt-like file in its folder, else
-    the cost of ``<name>.opt.tour`` beside it; None when neither exists."""
-    from solvers.tsplib import read_tour
-
-    for fname in _OPTIMA_NAMES:
-        f = path.parent / fname
-        if f.is_file():
-            table = read_optima_file(f)
-            if path.stem in table:
-                return table[path.stem], f"optimum ({fname})"
-    tour = path.with_name(path.stem + ".opt.tour")
-    if tour.is_file():
-        order = read_tour(tour)
-        return float(problem.cost_of(problem.check_order(order))), f"optimum ({tour.name})"
-    return None
-
-
 # --------------------------------------------------------------------------- tasks
 
 
-def instance_task(run: RunSpec) -> dict:
+def instance_task(run: RunSpec) -> Instance:
     """The shared instance of ``run`` (its tiling, or its TSPLIB problem)."""
     t0 = time.perf_counter()
     try:
@@ -193,8 +104,7 @@ def instance_task(run: RunSpec) -> dict:
 
             inst = read_tsplib(run.map.source)
             ref = tsplib_reference(Path(run.map.source), inst.problem)
-            return {"ok": True, "problem": inst.problem, "reference": ref,
-                    "hash": run.map.source, "tiling_time_s": None}
+            return Instance(problem=inst.problem, reference=ref, hash=run.map.source)
         from htetran_opt.model.robot import load_robot
         from htetran_opt.tiling import tile
 
@@ -203,51 +113,35 @@ def instance_task(run: RunSpec) -> dict:
         tiling = tile(ws, run.config.tiling, time_limit=run.config.tiling_time_limit,
                       seed=run.tiling_seed)
         wall = time.perf_counter() - t0
-        return {"ok": True, "tiling": tiling, "hash": tiling_hash(tiling), "reference": None,
-                "tiling_time_s": wall,
-                "tiling_capped": tiling_capped(tiling, wall, run.config.tiling_time_limit)}
+        return Instance(tiling=tiling, hash=tiling_hash(tiling), tiling_time_s=wall,
+                        tiling_capped=tiling_capped(tiling, wall,
+                                                    run.config.tiling_time_limit))
     except Exception as exc:  # noqa: BLE001 - recorded with the runs that needed it
-        return {"ok": False, "error": _err(exc)}
+        return Instance(error=_err(exc))
 
 
-def _flag_in(stats) -> bool:
-    if isinstance(stats, dict):
-        return bool(stats.get("wall_capped")) or any(_flag_in(v) for v in stats.values())
-    if isinstance(stats, (list, tuple)):
-        return any(_flag_in(v) for v in stats)
-    return False
-
-
-def tiling_capped(tiling, wall_s: float, time_limit: float) -> bool:
-    """Whether the tiling may have been cut by a wall-clock cap instead of CP-SAT's
-    deterministic limit (then a rerun may tile differently): flagged in its stats, or it
-    took longer than the CP-SAT cap of ``3 * time_limit + 10`` s."""
-    return _flag_in(tiling.stats) or wall_s >= 0.98 * (3.0 * time_limit + 10.0)
-
-
-def bound_key(run: RunSpec, instance: dict) -> tuple:
+def bound_key(run: RunSpec, instance: Instance) -> tuple:
     c = run.config
     if run.map.kind == "tsplib":
-        return ("tsplib", instance["hash"])
-    return ("map", instance["hash"], c.robot, c.profile, c.closed, c.travel)
+        return ("tsplib", instance.hash)
+    return ("map", instance.hash, c.robot, c.profile, c.closed, c.travel, c.objective)
 
 
-def bound_task(run: RunSpec, instance: dict) -> dict:
+def bound_task(run: RunSpec, instance: Instance) -> Bound:
     """A lower bound per region problem (``solvers.bounds.lower_bound``, method ``auto``)."""
     from solvers.bounds import lower_bound
 
     t0 = time.perf_counter()
     try:
         if run.map.kind == "tsplib":
-            value, method = lower_bound(instance["problem"],
+            value, method = lower_bound(instance.problem,
                                         time_limit=run.config.bound_time_limit)
-            return {"ok": True, "regions": {0: value}, "method": method,
-                    "time_s": time.perf_counter() - t0}
+            return Bound({0: float(value)}, method, time.perf_counter() - t0)
         from htetran_opt.model.robot import load_robot
 
         robot = load_robot(run.config.robot)
         problems: list = []
-        plan = plan_on_tiling(instance["tiling"], robot, run.config, run.seed, solver="nearest",
+        plan = plan_on_tiling(instance.tiling, robot, run.config, run.seed, solver="nearest",
                               capture=problems)
         regions = [t.region for t in plan.tours if t.result is not None]
         out, methods = {}, set()
@@ -258,33 +152,9 @@ def bound_task(run: RunSpec, instance: dict) -> dict:
             value, method = lower_bound(problem, time_limit=run.config.bound_time_limit)
             out[int(region)] = float(value)
             methods.add(method)
-        return {"ok": True, "regions": out, "method": "+".join(sorted(methods)) or "none",
-                "time_s": time.perf_counter() - t0}
+        return Bound(out, "+".join(sorted(methods)) or "none", time.perf_counter() - t0)
     except Exception as exc:  # noqa: BLE001
-        return {"ok": False, "error": _err(exc)}
-
-
-def _png_bytes(plan, dpi: int) -> bytes:
-    """render_plan's figure at about ``dpi`` (it draws at 120 dpi; scaled down here)."""
-    import tempfile
-
-    from PIL import Image
-
-    from htetran_opt.files.render import render_plan
-
-    with tempfile.TemporaryDirectory() as tmp:
-        p = Path(tmp) / "plan.png"
-        render_plan(plan, p)
-        img = Image.open(p)
-        img.load()
-    if dpi < 120:
-        w, h = img.size
-        img = img.resize((max(1, round(w * dpi / 120)), max(1, round(h * dpi / 120))),
-                         Image.LANCZOS)
-    img = img.convert("RGB").quantize(colors=128, method=Image.Quantize.FASTOCTREE)
-    buf = io.BytesIO()
-    img.save(buf, format="PNG", optimize=True)
-    return buf.getvalue()
+        return Bound(error=_err(exc))
 
 
 def base_row(suite_name: str, run: RunSpec) -> dict:
@@ -303,73 +173,73 @@ def base_row(suite_name: str, run: RunSpec) -> dict:
     }
 
 
-def run_task(suite_name: str, run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
-    """One run: a row of :data:`COLUMNS` (status ``ok`` or ``failed`` with its error), plus
-    ``_png`` (plan.png bytes) when ``render_dpi`` is given, and per-region solver bounds."""
+def run_task(suite_name: str, run: RunSpec, instance: Instance,
+             render_dpi: int | None) -> RunOutcome:
+    """One run: its row of :data:`COLUMNS` (status ``ok`` or ``failed`` with its error), the
+    plan.png bytes when ``render_dpi`` is given, and the solver's bounds per region."""
     row = base_row(suite_name, run)
     try:
-        if not instance.get("ok"):
-            raise RuntimeError(f"instance: {instance.get('error')}")
+        if not instance.ok:
+            raise RuntimeError(f"instance: {instance.error}")
         if run.map.kind == "tsplib":
-            row.update(_tsplib_run(run, instance))
+            values, png, bounds = _tsplib_run(run, instance)
         else:
-            row.update(_map_run(run, instance, render_dpi))
+            values, png, bounds = _map_run(run, instance, render_dpi)
+        row.update(values)
         row["status"], row["error"] = "ok", None
+        return RunOutcome(row, png, bounds)
     except Exception as exc:  # noqa: BLE001 - a failing run is recorded and the rest go on
         row["status"], row["error"] = "failed", _err(exc)
-        row["_traceback"] = traceback.format_exc(limit=6)
-    return row
+        return RunOutcome(row, traceback=traceback.format_exc(limit=6))
 
 
-def _tsplib_run(run: RunSpec, instance: dict) -> dict:
+def _tsplib_run(run: RunSpec, instance: Instance):
     c = run.config
-    problem = instance["problem"]
+    problem = instance.problem
     res = solvers.solve(problem, c.solver, seed=run.seed, time_limit=c.time_limit,
                         **c.options_dict)
     if res.status is solvers.Status.FAILED:
         raise RuntimeError(f"solver failed: {res.message}")
     return {"n": problem.n, "regions": 1, "cost": res.cost, "tour_cost": res.cost,
             "effective_options": _effective(res),
-            "compute_time_s": res.wall_time_s, "solver_status": res.status.value,
-            "_solver_lb": {0: res.lower_bound}}
+            "compute_time_s": res.wall_time_s, "solver_status": res.status.value}, None, {
+                0: res.lower_bound}
 
 
-def _map_run(run: RunSpec, instance: dict, render_dpi: int | None) -> dict:
+def _map_run(run: RunSpec, instance: Instance, render_dpi: int | None):
     from htetran_opt.model.robot import load_robot
 
     c = run.config
     robot = load_robot(c.robot)
-    plan = plan_on_tiling(instance["tiling"], robot, c, run.seed)
+    plan = plan_on_tiling(instance.tiling, robot, c, run.seed)
     results = [t.result for t in plan.tours if t.result is not None]
     failed = [r for r in results if r.status is solvers.Status.FAILED]
     if failed:
         raise RuntimeError(f"solver failed: {failed[0].message}")
     t0 = time.perf_counter()
-    traj = trajectory_metrics(plan, c.motion)
+    traj = trajectory_metrics(plan, c.motion, c.speed)
     motion_time = time.perf_counter() - t0 if traj is not None else None
     statuses = [r.status.value for r in results]
     rank = {"failed": 0, "time_limit": 1, "feasible": 2, "optimal": 3}
     out = {
-        "n": len(plan.tiles), "regions": len(plan.tours), "tiling_id": instance.get("hash"),
-        "uncovered_share": _uncovered_share(plan),
+        "n": len(plan.tiles), "regions": len(plan.tours), "tiling_id": instance.hash,
+        "uncovered_share": uncovered_share(plan),
         "cost": plan.cost.total, "cost_translation": plan.cost.translation,
         "cost_transformation": plan.cost.transformation,
         "cost_orientation": plan.cost.orientation,
         "path_length_m": path_length(plan),
         "compute_time_s": float(sum(r.wall_time_s for r in results)),
-        "tiling_time_s": instance.get("tiling_time_s"),
-        "tiling_capped": instance.get("tiling_capped"),
+        "tiling_time_s": instance.tiling_time_s,
+        "tiling_capped": instance.tiling_capped,
         "motion_time_s": motion_time,
         "solver_status": min(statuses, key=rank.get) if statuses else "optimal",
         "tour_cost": float(sum(r.cost for r in results)),
         "effective_options": _effective(results[0]) if results else None,
-        "_solver_lb": {int(t.region): (t.result.lower_bound if t.result is not None else 0.0)
-                       for t in plan.tours},
     }
     out.update(traj or {})
-    if render_dpi:
-        out["_png"] = _png_bytes(plan, render_dpi)
-    return out
+    bounds = {int(t.region): (t.result.lower_bound if t.result is not None else 0.0)
+              for t in plan.tours}
+    return out, (png_bytes(plan, render_dpi) if render_dpi else None), bounds
 
 
 def _effective(result) -> str:
@@ -380,53 +250,6 @@ def _effective(result) -> str:
 
     opts = {k: _jsonable(v) for k, v in result.options.items() if k not in ("seed", "time_limit")}
     return json.dumps(opts, sort_keys=True)
-
-
-def _uncovered_share(plan) -> float:
-    free = plan.workspace.n_free
-    return float(len(plan.tiling.uncovered) / free) if free else 0.0
-
-
-# --------------------------------------------------------------------------- gaps
-
-
-def fill_gap(row: dict, solver_lb: dict, map_bound: dict | None, reference) -> None:
-    """Set ``lower_bound``, ``bound_source`` and ``gap`` of an ok row.
-
-    TSPLIB with a known optimum: gap to it. Otherwise per region the larger of the solver's
-    own proven bound and the instance's bound from ``solvers.bounds``; ``bound_source`` says
-    which gave the total (``solver``, the bound method such as ``lp``, or both joined by
-    ``+`` when regions differ).
-    """
-    if row.get("status") != "ok":
-        return
-    if reference is not None:
-        value, source = reference
-        row["lower_bound"], row["bound_source"] = value, source
-    else:
-        mb = (map_bound or {}).get("regions") if map_bound and map_bound.get("ok") else None
-        method = (map_bound or {}).get("method", "bound")
-        total, sources = 0.0, set()
-        for region, slb in solver_lb.items():
-            cands = []
-            if slb is not None:
-                cands.append((float(slb), "solver"))
-            if mb is not None and region in mb:
-                cands.append((float(mb[region]), method))
-            if not cands:
-                total = None
-                break
-            value, src = max(cands, key=lambda t: t[0])
-            total += value
-            if value > 0 or len(solver_lb) == 1:
-                sources.add(src)
-        if total is None:
-            row["lower_bound"], row["bound_source"] = None, None
-            row["gap"] = None
-            return
-        row["lower_bound"], row["bound_source"] = total, "+".join(sorted(sources)) or "solver"
-    lb, cost = row["lower_bound"], row["tour_cost"]
-    row["gap"] = max(0.0, (cost - lb) / lb) if lb and lb > 0 else (0.0 if cost <= 0 else None)
 
 
 # --------------------------------------------------------------------------- the driver
@@ -455,11 +278,10 @@ def run_suite(suite: Suite, executor, *, render_dpi: int | None = 80, progress: 
     pending: dict[Any, tuple] = {}
     for key, runs in by_key.items():
         pending[executor.submit(instance_task, runs[0])] = ("instance", key)
-    instances: dict[tuple, dict] = {}
-    bounds: dict[tuple, Any] = {}  # bound key -> handle, then result
+    instances: dict[tuple, Instance] = {}
+    bounds: dict[tuple, Bound | None] = {}  # bound key -> None while running, then the bound
     run_bound: dict[int, tuple] = {}
-    rows: dict[int, dict] = {}
-    pngs: dict[int, bytes] = {}
+    outcomes: dict[int, RunOutcome] = {}
     bar = tqdm(total=len(suite.runs), desc=f"bench {suite.name}", unit="run", file=sys.stderr,
                disable=not progress, dynamic_ncols=True)
     try:
@@ -469,49 +291,48 @@ def run_suite(suite: Suite, executor, *, render_dpi: int | None = 80, progress: 
                 what, key = pending.pop(handle)
                 try:
                     value = executor.result(handle)
+                    lost = None
                 except Exception as exc:  # noqa: BLE001 - the task never ran to its end
-                    value = {"ok": False, "error": f"executor: {_err(exc)}"}
+                    value, lost = None, f"executor: {_err(exc)}"
                 if what == "instance":
-                    instances[key] = value
+                    inst = value if lost is None else Instance(error=lost)
+                    instances[key] = inst
                     for r in by_key[key]:
-                        if value.get("ok") and value.get("reference") is None:
-                            bk = bound_key(r, value)
+                        if inst.ok and inst.reference is None:
+                            bk = bound_key(r, inst)
                             run_bound[r.index] = bk
                             if bk not in bounds:
                                 bounds[bk] = None
-                                pending[executor.submit(bound_task, r, value)] = ("bound", bk)
+                                pending[executor.submit(bound_task, r, inst)] = ("bound", bk)
                         dpi = render_dpi if r.index in render else None
-                        pending[executor.submit(run_task, suite.name, r, value, dpi)] = (
+                        pending[executor.submit(run_task, suite.name, r, inst, dpi)] = (
                             "run", r.index)
                 elif what == "bound":
-                    bounds[key] = value
-                    if not value.get("ok"):
-                        log(f"bench: lower bound for {key[1]} failed: {value.get('error')}")
+                    bounds[key] = value if lost is None else Bound(error=lost)
+                    if not bounds[key].ok:
+                        log(f"bench: lower bound for {key[1]} failed: {bounds[key].error}")
                 else:
-                    if isinstance(value, dict) and "run" in value:
-                        row = value
-                    else:  # the executor lost the task
-                        spec = suite.runs[key]
-                        row = base_row(suite.name, spec)
-                        row.update(status="failed", error=value.get("error"))
-                    png = row.pop("_png", None)
-                    if png:
-                        pngs[row["run"]] = png
-                    rows[row["run"]] = row
+                    if lost is not None:
+                        row = base_row(suite.name, suite.runs[key])
+                        row.update(status="failed", error=lost)
+                        value = RunOutcome(row)
+                    outcomes[key] = value
+                    row = value.row
                     bar.update(1)
                     if row["status"] == "failed":
                         bar.write(f"bench: run {row['run']} ({row['map']}, {row['solver']}, "
                                   f"seed {row['seed']}) failed: {row['error']}")
     finally:
         bar.close()
-    out = []
+    out, pngs = [], {}
     for spec in suite.runs:
-        row = rows[spec.index]
-        slb = row.pop("_solver_lb", {}) or {}
-        row.pop("_traceback", None)
-        inst = instances.get(spec.instance_key, {})
-        bound = bounds.get(run_bound.get(spec.index)) if spec.index in run_bound else None
-        fill_gap(row, slb, bound, inst.get("reference"))
+        outcome = outcomes[spec.index]
+        row = dict(outcome.row)
+        if outcome.png:
+            pngs[spec.index] = outcome.png
+        inst = instances.get(spec.instance_key)
+        bound = bounds.get(run_bound[spec.index]) if spec.index in run_bound else None
+        fill_gap(row, outcome.solver_bounds, bound, None if inst is None else inst.reference)
         out.append({k: row.get(k) for k in COLUMNS})
     return out, pngs
 
