@@ -111,20 +111,59 @@ def test_checker_catches_corrupt_tilings(robot):
         check_tiling(shifted)
 
 
-@pytest.mark.parametrize("name, n_tiles", [("scenario1", 56), ("scenario2", 46)])
+@pytest.mark.parametrize("name, n_tiles", [("scenario1", 56), ("scenario2", 46),
+                                           ("testbed", 56)])
 def test_default_scenarios_tile_exactly_but_not_with_one_morphology(robot, name, n_tiles):
     ws = load_map(name, robot.cell_size_m)
     t = tile(ws, "auto", time_limit=1.0)
     assert t.exact and len(t) == n_tiles
-    assert len(set(t.morph.tolist())) >= 2
+    # all five shapes in the default tiling (the paper's rooms "exploited" all of them)
+    assert sorted(set(t.morph.tolist())) == list(range(len(MORPHOLOGIES)))
     for m in MORPHOLOGIES:
         with pytest.raises(TilingError):
             tile_cpsat(ws, time_limit=1.0, morphologies=(m,), shape_weight=0, heading_weight=0)
 
 
+@pytest.mark.parametrize("name", ["scenario1", "scenario2"])
+def test_every_exact_tiling_of_the_scenarios_needs_every_shape(robot, name):
+    ws = load_map(name, robot.cell_size_m)
+    tile_cpsat(ws, time_limit=5.0, shape_weight=0, heading_weight=0)  # tileable at all
+    for m in MORPHOLOGIES:
+        others = tuple(x for x in MORPHOLOGIES if x != m)
+        with pytest.raises(TilingError, match="INFEASIBLE|no placement"):
+            tile_cpsat(ws, time_limit=5.0, morphologies=others, shape_weight=0,
+                       heading_weight=0)
+
+
+def test_testbed_is_the_scenario1_room(robot):
+    a, b = load_map("testbed", robot.cell_size_m), load_map("scenario1", robot.cell_size_m)
+    assert np.array_equal(a.free, b.free)
+
+
+def test_backtracking_shape_order_is_seeded(robot):
+    ws = load_map("scenario1", robot.cell_size_m)
+    tilings = [tile(ws, "backtrack", seed=s, time_limit=10.0) for s in (0, 1, 2)]
+    for t in tilings:
+        _independent_check(t)
+        assert t.exact and len(t) == 56
+    footprints = [{tuple(sorted(w)) for w in t.wedges.tolist()} for t in tilings]
+    assert footprints[0] != footprints[1] and footprints[1] != footprints[2]
+    again = tile(ws, "backtrack", seed=1, time_limit=10.0)
+    assert np.array_equal(again.wedges, tilings[1].wedges)
+    assert np.array_equal(again.morph, tilings[1].morph)
+
+
+def test_single_wedge_map_characters():
+    ws = from_text("senw\n", CELL)
+    assert ws.free[0].tolist() == [[True, False, False, False], [False, True, False, False],
+                                   [False, False, True, False], [False, False, False, True]]
+
+
 def test_tiling_is_reproducible(robot):
+    # a short deterministic-time limit: CP-SAT stops on deterministic time long before its
+    # wall-clock cap (3 x limit + 10 s) even on a loaded machine, so the result is reproducible
     ws = load_map("testbed", robot.cell_size_m)
-    a, b = tile(ws, "auto", seed=3, time_limit=1.0), tile(ws, "auto", seed=3, time_limit=1.0)
+    a, b = tile(ws, "auto", seed=3, time_limit=0.1), tile(ws, "auto", seed=3, time_limit=0.1)
     assert np.array_equal(a.wedges, b.wedges)
 
 

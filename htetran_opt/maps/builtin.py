@@ -11,12 +11,19 @@ from htetran_opt.errors import MapError
 from htetran_opt.maps.ros import read_ros_map
 from htetran_opt.maps.workspace import Workspace, from_array, from_text
 
-#: Built-in maps (package data): reconstructions of the paper's scenarios and testbed.
+#: Built-in maps (package data): rooms in the manner of the paper's two simulation scenarios
+#: (Fig. 9a, 9b), drawn on the wedge lattice so that every exact tiling of them needs all five
+#: shapes (tests/test_tiling.py proves it with CP-SAT). Their layouts are ours: the paper
+#: prints no map. ``testbed`` is the scenario-1 room: the paper's real testbed is that room
+#: (Fig. 8 is "similar to Fig. 9", it cites tiles 34 and 39 of Fig. 9a for the testbed, and
+#: Tables 3 and 4 print the same cost weights).
 DEFAULT_MAPS = {
-    "scenario1": "Fig. 9a-like room with a pillar and cut corners, 56 tiles",
-    "scenario2": "Fig. 9b-like room, 46 tiles",
-    "testbed": "the real-testbed-like room, 82 tiles",
+    "scenario1": "Fig. 9a-like room: a pillar, cut corners, diagonal wall notches; 56 tiles",
+    "scenario2": "Fig. 9b-like room: pillars with diagonal notches; 46 tiles",
+    "testbed": "the paper's real testbed: the scenario1 room (56 tiles)",
 }
+#: Built-in names that are another built-in map under a second name.
+ALIASES = {"testbed": "scenario1"}
 DEFAULT_MAP = "scenario1"
 
 
@@ -30,7 +37,8 @@ def load_map(spec: str | Path | None, cell_size_m: float, lattice="auto") -> Wor
         spec = DEFAULT_MAP
     if isinstance(spec, str) and spec in DEFAULT_MAPS:
         _lattice_fixed(lattice, spec)
-        text = resources.files("htetran_opt").joinpath(f"data/maps/{spec}.txt").read_text()
+        stem = ALIASES.get(spec, spec)
+        text = resources.files("htetran_opt").joinpath(f"data/maps/{stem}.txt").read_text()
         return from_text(text, cell_size_m, where=spec, name=spec)
     path = Path(spec)
     if not path.exists():

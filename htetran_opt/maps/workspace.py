@@ -20,7 +20,8 @@ from htetran_opt.errors import MapError
 
 # Text-map characters -> blocked wedges (S, E, N, W). The four half cells are cut along a
 # diagonal; the letter draws the blocked corner: L lower-left, J lower-right, F upper-left,
-# 7 upper-right.
+# 7 upper-right. The lower-case letters s, e, n, w keep only that one wedge free (a corner
+# of a diagonal wall; the paper's grid is made of these triangles).
 TEXT_CELLS = {
     ".": (False, False, False, False),
     "#": (True, True, True, True),
@@ -28,6 +29,10 @@ TEXT_CELLS = {
     "J": (True, True, False, False),
     "F": (False, False, True, True),
     "7": (False, True, True, False),
+    "s": (False, True, True, True),
+    "e": (True, False, True, True),
+    "n": (True, True, False, True),
+    "w": (True, True, True, False),
 }
 
 

@@ -32,7 +32,7 @@ def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: 
         raise TilingError(
             f"unknown tiling method {method!r} (expected one of {', '.join(METHODS)})")
     if method == "backtrack":
-        result = tile_backtrack(ws, time_limit=time_limit)
+        result = tile_backtrack(ws, time_limit=time_limit, seed=seed)
     elif method == "cpsat":
         result = tile_cpsat(ws, time_limit=time_limit, seed=seed)
     elif method == "coverage":

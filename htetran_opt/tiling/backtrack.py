@@ -5,6 +5,12 @@ placements that leave every other open wedge at least one placement (the prune: 
 dies as soon as some open wedge has none left), and drop a placement that cuts off a small
 pocket of open wedges whose count is not a multiple of 4. Placements sharing a footprint
 are one choice. Regions are solved independently, smallest first.
+
+The order in which a branch tries its placements is the paper's "arbitrary" choice of shape
+(Sect. 3: the morphologies "are arbitrarily set"): with a ``seed``, each branch draws a random
+order of the five shapes and tries its placements shape by shape in that order (placements
+of one shape in random order too), so different seeds give different valid tilings and the
+same seed the same tiling. ``seed=None`` keeps the placements' own order.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 
 def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float | None = None,
-                   cand: Candidates | None = None) -> Tiling:
+                   cand: Candidates | None = None, seed: int | None = None) -> Tiling:
     cand = candidates(ws) if cand is None else cand
     # placements with the same footprint (a square's 4 rotations, a parallelogram's 2) are
     # the same choice for an exact cover: branch on one of them only
@@ -30,6 +36,7 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
     labels, k = ws.regions()
     flat_labels = labels.ravel()
     sizes = np.bincount(flat_labels, minlength=k + 1)[1:]
+    rng = None if seed is None else np.random.default_rng(seed)
     chosen: list[int] = []
     steps_total = 0
     t0 = time.perf_counter()
@@ -42,7 +49,8 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
             )
         rows = np.flatnonzero(flat_labels[cand.wedges[:, 0]] == region)
         sub, steps = _solve_region(cand.wedges[rows], ws.free.size, flat_labels == region,
-                                   max_steps - steps_total, time_limit, t0, neighbours)
+                                   max_steps - steps_total, time_limit, t0, neighbours,
+                                   cand.morph[rows], rng)
         steps_total += steps
         if sub is None:
             raise TilingError(
@@ -51,7 +59,8 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
             )
         chosen.extend(rows[sub].tolist())
     return from_choice(ws, cand, np.array(chosen, dtype=np.int64), "backtrack",
-                       {"steps": steps_total, "wall_time_s": time.perf_counter() - t0})
+                       {"steps": steps_total, "wall_time_s": time.perf_counter() - t0,
+                        "seed": seed})
 
 
 def wedge_neighbours(shape) -> np.ndarray:
@@ -69,7 +78,18 @@ def wedge_neighbours(shape) -> np.ndarray:
     return np.stack(inside + [across], axis=-1).reshape(-1, 3)
 
 
-def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0, neighbours):
+def _arbitrary_order(options: np.ndarray, morph: np.ndarray,
+                     rng: np.random.Generator) -> np.ndarray:
+    """``options`` shape by shape in a random order of the shapes, each shape's in random order."""
+    if len(options) < 2:
+        return options
+    shuffled = options[rng.permutation(len(options))]
+    rank = rng.permutation(int(morph.max()) + 1)
+    return shuffled[np.argsort(rank[morph[shuffled]], kind="stable")]
+
+
+def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0, neighbours,
+                  morph=None, rng=None):
     """Depth-first search; returns (chosen local rows or None, steps)."""
     state = CoverState(wedges, n_wedges, open_mask)
     stack: list[list] = []  # frames: [options, next index, token]
@@ -82,6 +102,8 @@ def _solve_region(wedges, n_wedges, open_mask, max_steps, time_limit, t0, neighb
         if len(options):
             dead = np.array([state.dead_after(int(r)) for r in options])
             options = options[dead == 0]
+            if rng is not None:
+                options = _arbitrary_order(options, morph, rng)
         stack.append([options, 0, None])
         while True:  # advance the top frame, backtracking as needed
             if steps >= max_steps or (
