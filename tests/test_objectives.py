@@ -38,22 +38,34 @@ def plans(robot):
 
 def test_every_priced_move_within_one_percent_of_its_trajectory(plans, robot):
     pricing = MovePricing.of(robot)
+    runs = 0
     for p in plans.values():
         motion = plan_motion(p)
-        for tour, (t, e) in zip(motion.tours, motion_prices(motion, pricing), strict=True):
-            # a move is every segment between two tiles (a planned move can have several)
-            moves: dict[tuple[int, int], list[int]] = {}
+        for tour, units in zip(motion.tours, motion_prices(motion, pricing), strict=True):
+            # a move is every segment between two tiles (a planned move can have several);
+            # a straight run driven without stopping joins the moves it passes through
+            owner = {}
             for r in tour.records:
-                moves.setdefault((r["from"], r["to"]), []).append(r["index"])
-            assert len(moves) >= len(tour.tiles) - 1
-            for segs in moves.values():
+                owner.setdefault((r["from"], r["to"]), set()).add(r["index"])
+            unit_of = {k: i for i, (ks, _, _) in enumerate(units) for k in ks}
+            groups: dict[int, set[int]] = {}
+            for segs in owner.values():
+                ids = {unit_of[k] for k in segs}
+                root = min(ids)
+                for i in ids:
+                    groups.setdefault(root, set()).update(units[i][0])
+            for segs in groups.values():
+                segs = sorted(segs)
+                priced = [u for u in units if u[0][0] in segs]
                 time_traj = sum(tour.records[k]["duration_s"] for k in segs)
                 energy_traj = float(tour.report.segment_motion_J[segs].sum())
-                assert t[segs].sum() == pytest.approx(time_traj, rel=0.01)
-                assert e[segs].sum() == pytest.approx(energy_traj, rel=0.01)
+                assert sum(u[1] for u in priced) == pytest.approx(time_traj, rel=0.01)
+                assert sum(u[2] for u in priced) == pytest.approx(energy_traj, rel=0.01)
+            runs += len(tour.trajectory.runs)
             # and the whole tour: times to rounding, energies to the sampling
-            assert t.sum() == pytest.approx(tour.report.time_s, rel=1e-9)
-            assert e.sum() == pytest.approx(tour.report.motion_J, rel=1e-3)
+            assert sum(u[1] for u in units) == pytest.approx(tour.report.time_s, rel=1e-9)
+            assert sum(u[2] for u in units) == pytest.approx(tour.report.motion_J, rel=1e-3)
+    assert runs > 0  # the room has straight runs driven without stopping
 
 
 def test_direct_move_price_against_a_built_trajectory(robot):

@@ -22,6 +22,7 @@ from trajectories.profile import (
     phase_specs,
     to_dof_pieces,
 )
+from trajectories.runs import cut, pass_time, straight_runs
 from trajectories.sample import Samples, Track, check_rate, uniform_grid
 
 log = logging.getLogger(__name__)
@@ -95,6 +96,8 @@ class Trajectory:
     limits: Limits
     speed: float = 1.0
     method: str = "ruckig"
+    #: (first, last) segments of each straight run driven without stopping (``pass_through``)
+    runs: tuple[tuple[int, int], ...] = ()
 
     @property
     def duration(self) -> float:
@@ -183,6 +186,7 @@ def build_trajectory(
     loads: Loads | Sequence[Loads] | None = None,
     power_model: PowerModel | None = None,
     ocp_nodes: int = 50,
+    pass_through: Sequence[bool] | None = None,
 ) -> Trajectory:
     """Plan rest-to-rest segments through ``waypoints`` ((n, 6) poses: x, y, psi, h1, h2, h3).
 
@@ -211,6 +215,15 @@ def build_trajectory(
         seg_loads = per_segment_loads(loads, n_seg)
 
     planner = RuckigPlanner()
+    if pass_through is not None and len(pass_through) != max(n_seg - 1, 0):
+        raise TrajectoryError(
+            f"pass_through has {len(pass_through)} entries; need one per inner waypoint "
+            f"({max(n_seg - 1, 0)})"
+        )
+    runs = []
+    if mode == SEQUENTIAL and speed == 1.0 and method == "ruckig":
+        runs = straight_runs(poses, pass_through)
+    run_phases = _run_translations(poses, runs, lim, planner)
     segments: list[Segment] = []
     t = 0.0
     q = poses[0].copy()
@@ -225,6 +238,9 @@ def build_trajectory(
             realised = realise_segment_ocp(specs, planner, seg_loads[k], model, speed, ocp_nodes, k)
         else:
             realised = _realise_ruckig(specs, planner, speed, k)
+        if k in run_phases:  # the translation of a straight run, passing its inner waypoints
+            dur, axis_pc = run_phases[k]
+            realised[2] = (dur, dur, to_dof_pieces(specs[2], [axis_pc]), "ruckig")
         phases = []
         t0 = t
         for spec, (dur, tmin, pieces, meth) in zip(specs, realised, strict=True):
@@ -248,7 +264,24 @@ def build_trajectory(
     if poses.shape[0] > 1:
         log.debug("planned %d segments, %.3f s", n_seg, t)
     q0 = poses[0].copy()
-    return Trajectory(q0, tuple(segments), lim, speed, method)
+    return Trajectory(q0, tuple(segments), lim, speed, method, tuple(runs))
+
+
+def _run_translations(
+    poses: np.ndarray, runs: list[tuple[int, int]], lim: Limits, planner: RuckigPlanner
+) -> dict[int, tuple[float, np.ndarray]]:
+    """Per segment of a straight run: its share of the run's time-optimal translation
+    (duration, axis pieces local to the segment)."""
+    out: dict[int, tuple[float, np.ndarray]] = {}
+    for k0, k1 in runs:
+        lengths = np.hypot(*(poses[k0 + 1 : k1 + 2, :2] - poses[k0 : k1 + 1, :2]).T)
+        spec = phase_specs(poses[k0], poses[k1 + 1], lim, SEQUENTIAL)[2]
+        _, (pc,) = planner.plan(spec, where=f"run {k0}-{k1}: ")
+        marks = np.concatenate(([0.0], np.cumsum(lengths)))
+        times = [0.0] + [pass_time(pc, float(m)) for m in marks[1:-1]] + [float(pc[0, -1])]
+        for i, k in enumerate(range(k0, k1 + 1)):
+            out[k] = (times[i + 1] - times[i], cut(pc, times[i], times[i + 1], float(marks[i])))
+    return out
 
 
 def _realise_ruckig(

@@ -92,10 +92,14 @@ def _check_mode(mode: str) -> str:
 def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, closed: bool = True,
                  mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
                  footprint: Footprint | None = None, no_footprint_reason: str | None = None,
-                 vias: dict | None = None, energy_rate_hz: float = ENERGY_RATE_HZ) -> Motion:
+                 vias: dict | None = None, energy_rate_hz: float = ENERGY_RATE_HZ,
+                 nonstop: bool = True) -> Motion:
     """Trajectories through the poses ``q`` (n, 6) of tiles with morphology indices ``morph``,
     one per tour in ``tours`` (pairs (region, tile indices in order)).
 
+    ``nonstop``: straight runs of pure translations (consecutive moves keeping shape and
+    heading along one line) pass their inner waypoints without stopping, one time-optimal
+    profile per run (sequential mode at speed 1; ``trajectories.runs``).
     ``vias`` maps a move ``(from tile, to tile)`` to the (k, 2) intermediate points [m] its
     anchor passes (a route around obstacles): the move becomes k + 1 segments, the first
     changing shape and heading, every via pose in the destination shape and heading.
@@ -130,8 +134,12 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
             why = no_footprint_reason or "no workspace map to check the swept footprint"
             reasons = dict.fromkeys(range(n_seg), why)
             allowed = [False] * n_seg
+        # straight runs of pure translations pass their inner waypoints without stopping
+        # (trajectories.runs): the body sweeps the same checked straight drives
+        passing = [nonstop] * max(len(wp) - 2, 0)
         traj = tj.build_trajectory(wp, limits, mode=mode, blend_allowed=allowed, speed=speed,
-                                   method=method, loads=list(loads), power_model=power)
+                                   method=method, loads=list(loads), power_model=power,
+                                   pass_through=passing)
         timings["plan"] += time.perf_counter() - t0
         if mode == "blended" and footprint is not None and n_seg:
             t0 = time.perf_counter()
@@ -145,7 +153,7 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
                 # segments are rest to rest and planned independently: the others stay as checked
                 traj = tj.build_trajectory(wp, limits, mode=mode, blend_allowed=allowed,
                                            speed=speed, method=method, loads=list(loads),
-                                           power_model=power)
+                                           power_model=power, pass_through=passing)
                 timings["plan"] += time.perf_counter() - t0
         t0 = time.perf_counter()
         report = tj.energy(traj, list(loads), power, rate_hz=energy_rate_hz)
@@ -173,13 +181,13 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
 
 
 def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
-                tol_m: float = CONTACT_TOL_M) -> Motion:
+                tol_m: float = CONTACT_TOL_M, nonstop: bool = True) -> Motion:
     """Trajectories of a :class:`htetran_opt.planning.pipeline.Plan`, one per region tour."""
     fp = Footprint.from_workspace(plan.workspace, tol_m) if mode == "blended" else None
     return build_motion(tile_poses(plan.tiles, plan.robot), plan.tiles.morph,
                         [(t.region, t.order) for t in plan.tours], plan.robot, closed=plan.closed,
                         mode=mode, speed=speed, method=method, footprint=fp,
-                        vias=plan_vias(plan))
+                        vias=plan_vias(plan), nonstop=nonstop)
 
 
 def plan_vias(plan) -> dict:

@@ -141,26 +141,38 @@ def _pricing(robot: Robot) -> MovePricing:
     return MovePricing(limits, power, coef, t, e, float(ct[0]), float(ce[0]))
 
 
-def motion_prices(motion, pricing: MovePricing) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Per region tour of a :class:`~htetran_opt.motion.assemble.Motion`: closed-form time
-    and motion energy of each of its trajectory segments, from the segments' own end poses and
-    loads (the independent check of the sampled report)."""
+def motion_prices(motion, pricing: MovePricing) -> list[list[tuple[tuple[int, ...], float, float]]]:
+    """Per region tour of a :class:`~htetran_opt.motion.assemble.Motion`: closed-form time [s]
+    and motion energy [J] of each *unit* of its trajectory -- a segment, or a straight run
+    driven without stopping (``Trajectory.runs``) -- as ``(segment indices, time, energy)``,
+    from the segments' own end poses and loads (the independent check of the sampled report).
+    """
     out = []
     for tour in motion.tours:
-        segs = tour.trajectory.segments
+        traj = tour.trajectory
+        segs = traj.segments
         if not segs:
-            out.append((np.zeros(0), np.zeros(0)))
+            out.append([])
             continue
         cache_: dict[int, np.ndarray] = {}
         coef = np.stack([cache_.setdefault(id(ld), ld.coefficients(motion.power_model))
                          for ld in tour.loads])
         q0 = np.array([s.q_start for s in segs])
         q1 = np.array([s.q_goal for s in segs])
-        modes = np.array([s.mode for s in segs])
-        t, e = np.zeros(len(segs)), np.zeros(len(segs))
+        in_run = {k: r for r in traj.runs for k in range(r[0], r[1] + 1)}
+        # a run is priced as its one straight rest-to-rest segment, first pose to last
+        first = [k for k in range(len(segs)) if k not in in_run or in_run[k][0] == k]
+        goal = np.array([q1[in_run[k][1]] if k in in_run else q1[k] for k in first])
+        modes = np.array([segs[k].mode for k in first])
+        t, e = np.zeros(len(first)), np.zeros(len(first))
         for mode in ("sequential", "blended"):
             sel = np.flatnonzero(modes == mode)
             if sel.size:
-                t[sel], e[sel] = segment_cost(q0[sel], q1[sel], motion.limits, coef[sel], mode)
-        out.append((t, e))
+                idx = np.array(first)[sel]
+                t[sel], e[sel] = segment_cost(q0[idx], goal[sel], motion.limits, coef[idx], mode)
+        units = []
+        for i, k in enumerate(first):
+            ks = tuple(range(k, in_run[k][1] + 1)) if k in in_run else (k,)
+            units.append((ks, float(t[i]), float(e[i])))
+        out.append(units)
     return out
