@@ -233,7 +233,7 @@ def test_bad_suites_exit_2_with_one_line(tmp_path, capsys, suite_text, args, mes
 def test_shipped_suite_files_parse():
     from pathlib import Path
 
-    from htetran_opt.bench.suites import resolve_suite
+    from htetran_opt.bench.suite_file import resolve_suite
 
     root = Path(__file__).resolve().parent.parent / "benchmarks" / "suites"
     ex = resolve_suite(str(root / "example.toml"))

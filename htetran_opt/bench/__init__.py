@@ -4,7 +4,7 @@
 >>> suite = resolve_suite("paper", seeds=1, solver_names=["zigzag", "aco"])
 >>> rows = run_bench(suite, "bench_out", jobs=2)
 
-Modules: :mod:`.suites` (what to run; a run's configuration is a
+Modules: :mod:`.suites` and :mod:`.suite_file` (what to run; a run's configuration is a
 :class:`~htetran_opt.planning.params.PlanParams`), :mod:`.runner` (the tasks and the driver),
 :mod:`.records` (what the tasks return), :mod:`.metrics` (energy, time, distance, tiling id),
 :mod:`.gaps` (optima and bounds), :mod:`.executors` (in-process, process pool, Ray),
@@ -23,7 +23,8 @@ from htetran_opt.bench.executors import make_executor
 from htetran_opt.bench.pareto import flag_rows
 from htetran_opt.bench.report import csv_text, markdown, pareto_png, plan_png_name
 from htetran_opt.bench.runner import COLUMNS, TIMING_COLUMNS, run_suite
-from htetran_opt.bench.suites import Suite, SuiteError, resolve_suite
+from htetran_opt.bench.suite_file import resolve_suite
+from htetran_opt.bench.suites import Suite, SuiteError
 from htetran_opt.files.outdir import ensure_dir, write_all
 
 __all__ = ["COLUMNS", "TIMING_COLUMNS", "Suite", "SuiteError", "machine_line", "resolve_suite",
