@@ -50,7 +50,8 @@ VERBOSE_HELP = "log what the library does on stderr (-v info, -vv debug)"
 
 #: Subcommands that live in their own modules: each has add_parser(sub) and run(args).
 COMMAND_MODULES: dict[str, str] = {"plan": "plan", "solvers": "list_solvers", "tsp": "tsp",
-                                   "train": "train", "export": "export", "bench": "bench"}
+                                   "train": "train", "export": "export", "bench": "bench",
+                                   "animate": "animate"}
 
 
 def _command_module(command: str):

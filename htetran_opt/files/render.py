@@ -8,9 +8,10 @@ direction arrows, the stops numbered in visiting order.
   x, y (what the robot drives, routed moves and blends included); without one the plan's moves,
   each the detour polyline the planner routed, else straight. One arrow per move, at its middle,
   points the way it is driven; a gold star marks each tour's start.
-- Sizes are in pixels of the requested ``dpi``: a cell gets at least ``MIN_CELL_PX`` pixels
-  (labels at least ``LABEL_PX`` pixels high), so labels stay legible at any dpi; a map too large
-  for that within ``MAX_SIDE_PX`` is drawn smaller without the numbers (the title says so).
+- Sizes are in points (so a higher ``dpi`` gives a finer picture), with floors in pixels for
+  low dpi: a cell gets at least ``MIN_CELL_PX`` pixels and labels at least ``LABEL_PX`` pixels
+  of height, so the numbers stay legible at any dpi; a map too large for that within
+  ``MAX_SIDE_PX`` is drawn smaller without the numbers (the title says so).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ COLOURS = {
     "parallelogram": "#b07aa1",
 }
 MIN_CELL_PX = 22.0
+CELL_PT = 14.0
 LABEL_PX = 9.0
 MAX_SIDE_PX = 4000.0
 _VERTS = np.array([[vertex((0, 0, int(k)), v) for v in "RPQ"] for k in range(4)])
@@ -38,6 +40,14 @@ def _triangles(ws, cx, cy, d):
     """(m, 3, 2) world vertices of wedges."""
     local = _VERTS[np.asarray(d)] + np.stack([cx, cy], axis=-1)[:, None, :]
     return local * ws.cell_size_m + np.asarray(ws.origin)
+
+
+def tint(hex_colours, alpha: float = 0.7) -> np.ndarray:
+    """(n, 4) opaque RGBA of colours laid at ``alpha`` over white."""
+    from matplotlib.colors import to_rgb
+
+    rgb = np.array([to_rgb(c) for c in np.atleast_1d(hex_colours)])
+    return np.column_stack([alpha * rgb + (1 - alpha), np.ones(len(rgb))])
 
 
 def tile_outlines(blocks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -128,7 +138,8 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     ws, tiles = plan.workspace, plan.tiles
     ny, nx, _ = ws.free.shape
     cell = ws.cell_size_m
-    cell_px = max(MIN_CELL_PX, 320.0 / max(nx, ny))  # small maps are not drawn tiny
+    cell_pt = max(CELL_PT, 340.0 / max(nx, ny))  # small maps are not drawn tiny
+    cell_px = max(MIN_CELL_PX, cell_pt * dpi / 72.0)
     labels = len(tiles) <= 2000
     if max(nx, ny) * cell_px > MAX_SIDE_PX:
         cell_px = MAX_SIDE_PX / max(nx, ny)
@@ -138,10 +149,10 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
         return v * 72.0 / dpi
 
     w_in, h_in = nx * cell_px / dpi, ny * cell_px / dpi
-    fig = plt.figure(figsize=(w_in + 260 / dpi, h_in + 110 / dpi), dpi=dpi)
-    # axes placed in pixels: 70 px left, 45 px below, the legend column right
-    W, H = fig.get_size_inches() * dpi
-    ax = fig.add_axes((70 / W, 45 / H, nx * cell_px / W, ny * cell_px / H))
+    margin = max(1.0, 60.0 / dpi)  # inches around the axes for ticks, title and legend
+    fig = plt.figure(figsize=(w_in + 2.2 * margin, h_in + margin), dpi=dpi)
+    W, H = fig.get_size_inches()
+    ax = fig.add_axes((0.7 * margin / W, 0.45 * margin / H, w_in / W, h_in / H))
     fs = max(6.0, px(LABEL_PX))
     tick = max(7.0, px(10.0))
     blocked = np.argwhere(~ws.free)
@@ -152,9 +163,11 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     if len(tiles):
         b = tiles.blocks.reshape(-1, 3)
         tri = _triangles(ws, b[:, 0], b[:, 1], b[:, 2])
-        colours = np.repeat([COLOURS[MORPHOLOGIES[m]] for m in tiles.morph], 4)
-        ax.add_collection(PolyCollection(tri, facecolors=colours, edgecolors="none",
-                                         alpha=0.7))
+        colours = np.repeat(tint(np.array([COLOURS[MORPHOLOGIES[m]] for m in tiles.morph])),
+                            4, axis=0)
+        # opaque tints edged in their own colour: no seams between a tile's blocks
+        ax.add_collection(PolyCollection(tri, facecolors=colours, edgecolors=colours,
+                                         linewidths=px(0.6)))
         edges, _ = tile_outlines(tiles.blocks)
         ax.add_collection(LineCollection(edges * cell + np.asarray(ws.origin), colors="#202020",
                                          linewidths=px(max(1.0, cell_px / 18))))
@@ -162,7 +175,7 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     if len(cx):
         ax.add_collection(PolyCollection(_triangles(ws, cx, cy, d), facecolors="none",
                                          edgecolors="red", hatch="xxx", linewidths=0.5))
-    lw = px(max(1.5, cell_px / 10))
+    lw = px(max(1.2, cell_px / 18))
     for tour, polys in zip(plan.tours, route_paths(plan, motion), strict=True):
         if polys:
             segs = [p for p in polys if len(p) > 1]
@@ -183,7 +196,7 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
                         bbox={"boxstyle": "round,pad=0.15", "fc": "black", "lw": 0,
                               "alpha": 0.65})
         ax.plot(*tiles.xy[tour.order[0]], marker="*", color="gold",
-                ms=px(max(12.0, 0.9 * cell_px)), mec="black", zorder=6)
+                ms=px(max(10.0, 0.55 * cell_px)), mec="black", zorder=6)
     x0, y0 = ws.origin
     ax.set_xlim(x0, x0 + nx * cell)
     ax.set_ylim(y0, y0 + ny * cell)
@@ -198,5 +211,5 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
                  fontsize=tick, loc="left")
     ax.legend(handles=[Patch(color=c, label=m) for m, c in COLOURS.items()],
               loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=tick, borderaxespad=0)
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.08)
     plt.close(fig)
