@@ -7,7 +7,12 @@
 4.0
 
 ``solve(problem, name, *, time_limit=None, seed=0, **options)`` runs a registered solver or a
-chain of them (``"aco+oropt"``); ``available()`` lists the registry.
+chain of them (``"aco+oropt"``); ``available()`` lists the registry. ``"auto"`` is the
+declared default portfolio (``solvers.auto``: exact with its proof where the problem is
+small, else the compiled iterated local search ``"ils"``), and ``check(name, **options)``
+validates a name and its options against the registry before any long work (``solve`` runs
+the same check). A solver that ends without a tour raises ``SolverFailedError``.
+``parse_chain`` gives a chain's specs; ``jsonable`` turns option values into JSON data.
 
 Large problems (thousands of nodes) are given sparse: k candidate successors per node and a
 vectorised function pricing any arc, O(n k) memory (``SparseProblem``; ``nearest``, ``2opt``,
@@ -32,18 +37,19 @@ nothing of robots or tiles and never imports ``htetran_opt`` or ``trajectories``
 back-ends are imported only by the solver that uses them.
 """
 
-from .api import solve
+from .api import check, parse_chain, solve
 from .errors import (
     MissingDependencyError,
     OptionError,
     ProblemError,
     SolverError,
+    SolverFailedError,
     TSPLIBError,
     UnknownSolverError,
 )
 from .problem import Problem, tour_cost
 from .registry import SPECS, Availability, Option, SolverSpec, available
-from .result import Result, Status
+from .result import Result, Status, jsonable
 from .sparse import SparseProblem
 
 __all__ = [
@@ -56,12 +62,16 @@ __all__ = [
     "Result",
     "SPECS",
     "SolverError",
+    "SolverFailedError",
     "SolverSpec",
     "SparseProblem",
     "Status",
     "TSPLIBError",
     "UnknownSolverError",
     "available",
+    "check",
+    "jsonable",
+    "parse_chain",
     "solve",
     "tour_cost",
 ]

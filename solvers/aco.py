@@ -19,30 +19,15 @@ import time
 import numpy as np
 
 from .closed_form import closed_form
-from .errors import OptionError
 from .problem import Problem
 from .result import Outcome, Status
-
-
-def _check(name, value, lo, integer=False, hi=None):
-    ok = not isinstance(value, bool) and isinstance(value, (int, np.integer) if integer else (
-        int, float, np.integer, np.floating))
-    if not ok or value < lo or (hi is not None and value > hi):
-        rng_txt = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
-        kind = "an integer" if integer else "a number"
-        raise OptionError(f"{name}: expected {kind} {rng_txt}, got {value!r}")
 
 
 def aco(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
         ants: int = 20, iterations: int = 100, alpha: float = 1.0, beta: float = 3.0,
         rho: float = 0.1, elite: float = 5.0) -> Outcome:
-    """Elitist Ant System (see the module docstring for the rule and the parameters)."""
-    _check("ants", ants, 1, integer=True)
-    _check("iterations", iterations, 1, integer=True)
-    _check("alpha", alpha, 0.0)
-    _check("beta", beta, 0.0)
-    _check("rho", rho, 0.0, hi=1.0)
-    _check("elite", elite, 0.0)
+    """Elitist Ant System (see the module docstring for the rule and the parameters; their
+    ranges are checked by the registry)."""
     deadline = None if time_limit is None else time.perf_counter() + time_limit
     cf = closed_form(problem)
     m = cf.m

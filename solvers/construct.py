@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import OptionError
 from .problem import Problem
 from .result import Outcome
 
@@ -49,10 +48,9 @@ def start_nodes(problem, k: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def _n_starts(n: int, starts: int | None) -> int:
+    """How many start nodes to try (``starts`` is checked by the registry)."""
     if starts is None:
         return int(min(n, max(1, _BUDGET // (n * n))))
-    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1:
-        raise OptionError(f"starts: expected a positive integer or None, got {starts!r}")
     return int(min(n, starts))
 
 

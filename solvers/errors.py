@@ -27,3 +27,11 @@ class MissingDependencyError(SolverError):
 
 class TSPLIBError(SolverError):
     """A TSPLIB file is malformed or uses an unsupported feature."""
+
+
+class SolverFailedError(SolverError):
+    """A solver ended without a tour (time limit before any tour, a back-end crash, ...).
+
+    ``solve`` raises it instead of returning an order-less result, so no caller can go on
+    with an empty tour; the message is one line naming the solver and why.
+    """

@@ -19,7 +19,6 @@ import time
 import numpy as np
 
 from .closed_form import ClosedForm, closed_form
-from .errors import OptionError
 from .problem import Problem
 from .result import Outcome, Status
 
@@ -29,16 +28,6 @@ _BLOCK_ENTRIES = 2_000_000
 
 def _tolerance(d: np.ndarray) -> float:
     return 1e-9 * max(float(d.max()), 1e-300)
-
-
-def _check_rounds(max_rounds) -> int | None:
-    if max_rounds is None:
-        return None
-    if (isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer))
-            or max_rounds < 0):
-        raise OptionError(
-            f"max_rounds: expected a non-negative integer or None, got {max_rounds!r}")
-    return int(max_rounds)
 
 
 def _blocks(rows: int, cols: int):
@@ -173,7 +162,6 @@ def improve(cf: ClosedForm, tour: np.ndarray, moves: str, *, deadline: float | N
 
 def _run(problem: Problem, init, time_limit, rng, moves: str, max_rounds, **kw) -> Outcome:
     deadline = None if time_limit is None else time.perf_counter() + time_limit
-    max_rounds = _check_rounds(max_rounds)
     note = ""
     if init is None:
         from .construct import nearest
@@ -198,7 +186,4 @@ def two_opt(problem: Problem, *, init=None, time_limit=None, rng, max_rounds=Non
 def or_opt(problem: Problem, *, init=None, time_limit=None, rng, max_rounds=None,
            segment_max=3) -> Outcome:
     """Or-opt local search (see the module docstring); alone it starts from ``nearest``."""
-    if isinstance(segment_max, bool) or not isinstance(segment_max, (int, np.integer)) or not (
-            1 <= segment_max <= 10):
-        raise OptionError(f"segment_max: expected an integer in 1..10, got {segment_max!r}")
     return _run(problem, init, time_limit, rng, "oropt", max_rounds, segment_max=int(segment_max))

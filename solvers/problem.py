@@ -60,6 +60,8 @@ class Problem:
     name: str = ""
 
     def __post_init__(self) -> None:
+        if np.iscomplexobj(self.cost):
+            raise ProblemError("cost: expected real costs, got a complex matrix")
         try:
             c = np.array(self.cost, dtype=float, copy=True)
         except (TypeError, ValueError) as exc:
@@ -90,6 +92,8 @@ class Problem:
         object.__setattr__(self, "start", start)
 
         if self.features is not None:
+            if np.iscomplexobj(self.features):
+                raise ProblemError("features: expected real numbers, got complex ones")
             try:
                 f = np.array(self.features, dtype=float, copy=True)
             except (TypeError, ValueError) as exc:

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
+
+import numpy as np
 
 
 class Status(StrEnum):
@@ -35,6 +38,7 @@ class Outcome:
     status: Status = Status.FEASIBLE
     lower_bound: float | None = None
     message: str = ""
+    steps: tuple[dict[str, Any], ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +53,9 @@ class Result:
     solver: the solver name or chain as requested (e.g. ``"nearest+oropt"``).
     options: the effective options (defaults filled in), plus ``seed`` and ``time_limit``.
     message: free text from the solver (rounding error, time-limit notes, ...).
+    steps: what ran, one dict per solver step in order: ``solver``, ``status``, ``cost``
+        (None without a tour), ``lower_bound``, ``wall_time_s``, ``message`` (a chain has one
+        step per stage; ``auto`` one per portfolio step, including those that failed).
     """
 
     order: tuple[int, ...]
@@ -59,6 +66,7 @@ class Result:
     solver: str = ""
     options: dict[str, Any] = field(default_factory=dict)
     message: str = ""
+    steps: tuple[dict[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "order", tuple(int(v) for v in self.order))
@@ -67,6 +75,7 @@ class Result:
         if self.lower_bound is not None:
             object.__setattr__(self, "lower_bound", float(self.lower_bound))
         object.__setattr__(self, "options", dict(self.options))
+        object.__setattr__(self, "steps", tuple(dict(s) for s in self.steps))
 
     @property
     def gap(self) -> float | None:
@@ -92,16 +101,31 @@ class Result:
             "lower_bound": self.lower_bound,
             "gap": self.gap,
             "wall_time_s": self.wall_time_s,
-            "options": {k: _jsonable(v) for k, v in self.options.items()},
+            "options": {k: jsonable(v) for k, v in self.options.items()},
             "message": self.message,
+            "steps": [jsonable(s) for s in self.steps],
         }
 
 
-def _jsonable(value: Any) -> Any:
+def jsonable(value: Any) -> Any:
+    """``value`` as plain JSON data: numbers, strings, lists, dicts (str keys); a non-finite
+    float becomes None; numpy scalars and arrays become numbers and lists; anything else its
+    ``repr``."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
     if isinstance(value, (str, int, float, bool)) or value is None:
         return value
+    if isinstance(value, np.generic):
+        return jsonable(value.item())
+    if isinstance(value, np.ndarray):
+        return [jsonable(v) for v in value.tolist()]
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     return repr(value)
+
+
+_jsonable = jsonable  # the old private name, kept until every caller uses ``jsonable``

@@ -86,6 +86,8 @@ class SparseProblem:
             i, j = np.argwhere(loops)[0]
             raise ProblemError(f"neighbours: entry [{i}, {j}] is node {i} itself; candidate "
                                f"lists must not hold self-loops")
+        if np.iscomplexobj(self.neighbour_cost):
+            raise ProblemError("neighbour_cost: expected real costs, got complex ones")
         try:
             c = np.array(self.neighbour_cost, dtype=float, copy=True)
         except (TypeError, ValueError) as exc:
@@ -155,7 +157,10 @@ class SparseProblem:
         if s.size == 0:
             return np.zeros(0)
         try:
-            out = np.asarray(self.pair_cost(s, d), dtype=float)
+            raw = self.pair_cost(s, d)
+            if np.iscomplexobj(raw):
+                raise ProblemError("pair_cost: returned complex costs; expected real ones")
+            out = np.asarray(raw, dtype=float)
         except ProblemError:
             raise
         except Exception as exc:  # a user callable: say which input broke it
@@ -262,6 +267,8 @@ def check_permutation(order: Sequence[int], n: int, start: int | None) -> tuple[
 
 
 def _check_features(features, n: int) -> np.ndarray:
+    if np.iscomplexobj(features):
+        raise ProblemError("features: expected real numbers, got complex ones")
     try:
         f = np.array(features, dtype=float, copy=True)
     except (TypeError, ValueError) as exc:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 
 from .construct import start_nodes
-from .errors import OptionError
 from .result import Outcome
 from .sparse import SparseProblem
 
@@ -52,10 +51,9 @@ def nearest(problem: SparseProblem, *, init=None, time_limit=None, rng: np.rando
 
 
 def _n_starts(n: int, starts: int | None) -> int:
+    """How many start nodes to try (``starts`` is checked by the registry)."""
     if starts is None:
         return int(min(n, max(1, _BUDGET // n)))
-    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or starts < 1:
-        raise OptionError(f"starts: expected a positive integer or None, got {starts!r}")
     return int(min(n, starts))
 
 

@@ -42,7 +42,6 @@ import time
 
 import numpy as np
 
-from .errors import OptionError
 from .result import Outcome, Status
 from .sparse import SparseClosedForm, SparseProblem, sparse_closed_form
 
@@ -94,16 +93,6 @@ class _Tour:
         ob = np.empty(self.m)
         of[self.t], ob[self.t] = self.f, self.b
         self._set(t_new, (succ, of, ob))
-
-
-def _check_rounds(max_rounds) -> int | None:
-    if max_rounds is None:
-        return None
-    if (isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer))
-            or max_rounds < 0):
-        raise OptionError(
-            f"max_rounds: expected a non-negative integer or None, got {max_rounds!r}")
-    return int(max_rounds)
 
 
 # --- Or-opt -----------------------------------------------------------------------------
@@ -358,7 +347,6 @@ def improve(cf: SparseClosedForm, tour: np.ndarray, moves: str, *,
 def _run(problem: SparseProblem, init, time_limit, rng, moves: str, max_rounds,
          **kw) -> Outcome:
     deadline = None if time_limit is None else time.perf_counter() + time_limit
-    max_rounds = _check_rounds(max_rounds)
     note = ""
     if init is None:
         from .sparse_construct import nearest
@@ -388,8 +376,5 @@ def two_opt(problem: SparseProblem, *, init=None, time_limit=None, rng,
 def or_opt(problem: SparseProblem, *, init=None, time_limit=None, rng, max_rounds=None,
            segment_max=3) -> Outcome:
     """Candidate-list Or-opt (see the module docstring); alone it starts from ``nearest``."""
-    if isinstance(segment_max, bool) or not isinstance(segment_max, (int, np.integer)) or not (
-            1 <= segment_max <= 10):
-        raise OptionError(f"segment_max: expected an integer in 1..10, got {segment_max!r}")
     return _run(problem, init, time_limit, rng, "oropt", max_rounds,
                 segment_max=int(segment_max))

@@ -2,7 +2,7 @@
 
 Both rank the waypoints by a sweep pattern over their x, y coordinates (``features[:, :2]``),
 discretised into a grid of ``cell_m`` metres (default: the median nearest-neighbour spacing
-of the waypoints):
+of the waypoints; options are checked by the registry):
 
 * zigzag (boustrophedon): rows of constant y (``axis="x"``; ``"y"`` sweeps columns), bottom
   row first, left to right, then right to left on the next row, and so on.
@@ -21,15 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import OptionError
 from .problem import Problem
 from .result import Outcome
 
 
 def _cell(xy: np.ndarray, cell_m: float | None) -> float:
     if cell_m is not None:
-        if isinstance(cell_m, bool) or not isinstance(cell_m, (int, float)) or not cell_m > 0:
-            raise OptionError(f"cell_m: expected a positive number of metres, got {cell_m!r}")
         return float(cell_m)
     from scipy.spatial import cKDTree
 
@@ -101,10 +98,6 @@ def threshold_walk(xy: np.ndarray, rank_order: np.ndarray, threshold: float) -> 
 def _finish(problem: Problem, order: np.ndarray, threshold_m, label: str) -> Outcome:
     xy = problem.coords
     if threshold_m is not None:
-        if isinstance(threshold_m, bool) or not isinstance(threshold_m, (int, float)) or not (
-                threshold_m > 0):
-            raise OptionError(f"threshold_m: expected a positive number or None, "
-                              f"got {threshold_m!r}")
         order = threshold_walk(xy, order, float(threshold_m))
     if problem.start is not None:
         order = np.roll(order, -int(np.flatnonzero(order == problem.start)[0]))
@@ -114,8 +107,6 @@ def _finish(problem: Problem, order: np.ndarray, threshold_m, label: str) -> Out
 def zigzag(problem: Problem, *, init=None, time_limit=None, rng=None, axis: str = "x",
            cell_m: float | None = None, threshold_m: float | None = None) -> Outcome:
     """Boustrophedon sweep over the coordinates (see the module docstring)."""
-    if axis not in ("x", "y"):
-        raise OptionError(f"axis: expected 'x' or 'y', got {axis!r}")
     xy = problem.coords
     cell = _cell(xy, cell_m)
     return _finish(problem, zigzag_rank(xy, cell, axis), threshold_m,

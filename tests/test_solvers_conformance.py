@@ -14,9 +14,12 @@ FAST = {
     "ortools": {"time_limit": 0.2},
     "aco": {"iterations": 15, "ants": 8},
     "lkh": {"runs": 2},
+    "ils": {"kicks": 300},
+    "auto": {"kicks": 300},
 }
 CHAINS = ["nearest+oropt", "2opt+oropt", "aco+oropt", "nearest+2opt+oropt", "zigzag+2opt",
-          "spiral+oropt", "nearest+exact", "nearest+ortools", "nearest+aco"]
+          "spiral+oropt", "nearest+exact", "nearest+ortools", "nearest+aco", "nearest+ils",
+          "zigzag+ils", "ils+oropt", "nearest+auto"]
 
 
 def held_karp(cost, closed, start):
@@ -141,6 +144,6 @@ def test_heuristics_on_a_larger_instance_stay_above_the_exact_optimum():
     p = Problem(d, features=f)
     opt = solve(p, "exact")
     assert opt.status is Status.OPTIMAL
-    for name in ["nearest", "nearest+2opt+oropt", "zigzag", "spiral", "aco+oropt"]:
+    for name in ["nearest", "nearest+2opt+oropt", "zigzag", "spiral", "aco+oropt", "ils"]:
         r = solve(p, name, **_opts(name))
         assert r.cost >= opt.cost * (1 - 1e-7), name
