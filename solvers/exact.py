@@ -25,7 +25,7 @@ import numpy as np
 
 from .bounds import assignment_bound
 from .closed_form import ClosedForm, closed_form
-from .errors import OptionError
+from .errors import SolverError
 from .problem import Problem
 from .result import Outcome, Status
 from .scaling import scale_to_int
@@ -34,22 +34,49 @@ from .stop import shield
 log = logging.getLogger(__name__)
 
 MAX_INT_COST = 1e7
+# The largest model built (arcs = m (m - 1)); CP-SAT took about 1.2 kB per arc on a
+# 1,578-node floor (3 GB), so this is about 0.6 GB.
+MAX_ARCS = 500_000
+_BYTES_PER_ARC = 1_200
 
 
 def exact(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
           backend: str = "cpsat", workers: int = 2) -> Outcome:
-    """Provably optimal order, or on a time limit the best order with its proven bound."""
-    if backend not in ("cpsat", "highs"):
-        raise OptionError(f"backend: expected 'cpsat' or 'highs', got {backend!r}")
-    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
-        raise OptionError(f"workers: expected a positive integer, got {workers!r}")
+    """Provably optimal order, or on a time limit the best order with its proven bound.
+
+    The time limit covers the whole call, model building included. A problem whose model
+    would not fit in memory (more than ``MAX_ARCS`` arcs) is refused with a ``SolverError``.
+    """
+    t_start = time.perf_counter()
+    deadline = None if time_limit is None else t_start + float(time_limit)
+    m = problem.n + (1 if (not problem.closed and problem.start is None) else 0)
+    arcs = m * (m - 1)
+    if arcs > MAX_ARCS:
+        raise SolverError(
+            f"solver 'exact': {problem.n} nodes ({arcs:,} arcs) are too many to model: the "
+            f"{backend} model would take about {arcs * _BYTES_PER_ARC / 1e9:.1f} GB (limit "
+            f"{MAX_ARCS:,} arcs, about {MAX_ARCS * _BYTES_PER_ARC / 1e9:.1f} GB; it proves "
+            f"optimality up to ~150 nodes); use 'auto' or 'ils' at this size")
     cf = closed_form(problem)
     if backend == "cpsat":
-        return _cpsat(problem, cf, init, time_limit, rng, int(workers))
-    return _highs(problem, cf, init, time_limit)
+        return _cpsat(problem, cf, init, deadline, rng, int(workers))
+    return _highs(problem, cf, init, deadline)
 
 
-def _cpsat(problem: Problem, cf: ClosedForm, init, time_limit, rng, workers: int) -> Outcome:
+def _out_of_time(problem: Problem, cf: ClosedForm, init, what: str) -> Outcome:
+    """The order to return when the limit ran out before the solver could run."""
+    if init is None:
+        from .construct import nearest
+
+        init, hint = nearest(problem, rng=np.random.default_rng(0)).order, "nearest neighbour"
+    else:
+        hint = "the given order"
+    return Outcome(tuple(init), Status.TIME_LIMIT, assignment_bound(cf.matrix),
+                   f"the time limit ran out {what}; the order is {hint}, the bound the "
+                   f"assignment bound")
+
+
+def _cpsat(problem: Problem, cf: ClosedForm, init, deadline, rng, workers: int) -> Outcome:
     from ortools.sat.python import cp_model
 
     m = cf.m
@@ -58,6 +85,8 @@ def _cpsat(problem: Problem, cf: ClosedForm, init, time_limit, rng, workers: int
     arcs = []
     lits = {}
     for i in range(m):
+        if deadline is not None and time.perf_counter() >= deadline:
+            return _out_of_time(problem, cf, init, "while building the CP-SAT model")
         for j in range(m):
             if i != j:
                 lit = model.NewBoolVar(f"x{i}_{j}")
@@ -86,8 +115,12 @@ def _cpsat(problem: Problem, cf: ClosedForm, init, time_limit, rng, workers: int
         prm.extra_subsolvers.append("max_lp")
     else:
         prm.linearization_level = 2
-    if time_limit is not None:
-        prm.max_time_in_seconds = float(time_limit)
+    time_limit = None
+    if deadline is not None:
+        time_limit = deadline - time.perf_counter()
+        if time_limit <= 0:
+            return _out_of_time(problem, cf, init, "while building the CP-SAT model")
+        prm.max_time_in_seconds = time_limit
     prm.catch_sigint_signal = False  # an interrupt stops the search through the shield
     with shield(solver.StopSearch):
         code = solver.Solve(model)
@@ -131,12 +164,11 @@ def _subtours(succ: np.ndarray) -> list[list[int]]:
     return cycles
 
 
-def _highs(problem: Problem, cf: ClosedForm, init, time_limit) -> Outcome:
+def _highs(problem: Problem, cf: ClosedForm, init, deadline) -> Outcome:
     import highspy
 
     from ._quiet import silence_stdout
 
-    deadline = None if time_limit is None else time.perf_counter() + time_limit
     m = cf.m
     d = cf.matrix
     ii, jj = np.nonzero(~np.eye(m, dtype=bool))

@@ -22,6 +22,7 @@ from .sparse import SparseProblem, sparse_closed_form
 from .stop import shield, stop_routing_on_interrupt
 
 MAX_INT_COST = 1e7
+_MAX_LIMIT_S = 1e7
 _GUIDED = ("GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING", "TABU_SEARCH", "GENERIC_TABU_SEARCH")
 
 
@@ -32,30 +33,25 @@ def _search_parameters(first_solution, metaheuristic, time_limit, solution_limit
     params = pywrapcp.DefaultRoutingSearchParameters()
     params.first_solution_strategy = first_solution
     params.local_search_metaheuristic = metaheuristic
-    if time_limit is not None:
-        params.time_limit.FromMilliseconds(max(1, int(round(time_limit * 1000))))
+    if time_limit is not None:  # capped: 1e308 s would overflow the protobuf duration
+        params.time_limit.FromMilliseconds(max(1, int(round(min(time_limit, _MAX_LIMIT_S)
+                                                                * 1000))))
     if solution_limit is not None:
         params.solution_limit = int(solution_limit)
     return params
 
 
 def _check_search_options(first_solution, metaheuristic, solution_limit, time_limit):
-    """Validate the routing search options; returns the strategy and metaheuristic enums."""
+    """The strategy and metaheuristic enums (the registry has checked the names; this checks
+    that this OR-Tools has them and that a metaheuristic has a stopping rule)."""
     from ortools.constraint_solver import routing_enums_pb2
 
     fss = routing_enums_pb2.FirstSolutionStrategy.Value
     lsm = routing_enums_pb2.LocalSearchMetaheuristic.Value
-    if first_solution not in fss.keys():
-        raise OptionError(f"first_solution: unknown strategy {first_solution!r}; known: "
-                          f"{', '.join(k for k in fss.keys() if k != 'UNSET')}")
-    if metaheuristic not in lsm.keys():
-        raise OptionError(f"metaheuristic: unknown {metaheuristic!r}; known: "
-                          f"{', '.join(k for k in lsm.keys() if k != 'UNSET')}")
-    if solution_limit is not None and (
-            isinstance(solution_limit, bool) or not isinstance(solution_limit, (int, np.integer))
-            or solution_limit < 1):
-        raise OptionError(f"solution_limit: expected a positive integer or None, "
-                          f"got {solution_limit!r}")
+    for key, name, enum in (("first_solution", first_solution, fss),
+                            ("metaheuristic", metaheuristic, lsm)):
+        if name not in enum.keys():
+            raise OptionError(f"{key}: {name!r} is not in this OR-Tools version")
     if time_limit is None and solution_limit is None and metaheuristic in _GUIDED:
         raise OptionError("ortools: a metaheuristic needs a time_limit or solution_limit")
     return fss, lsm
