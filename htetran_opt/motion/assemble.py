@@ -77,9 +77,12 @@ class Motion:
 
 def export_names(motion: Motion, fmt: str) -> list[str]:
     """File names of the exports in ``fmt``: ``trajectory.<ext>`` for the first (largest) region
-    tour, ``trajectory_region<R>.<ext>`` for every further region."""
-    ext = {"csv": "csv", "json": "json", "rosbag": "bag"}[fmt]
-    return [f"trajectory.{ext}" if i == 0 else f"trajectory_region{t.region}.{ext}"
+    tour, ``trajectory_region<R>.<ext>`` for every further region; a ROS 2 bag is a folder
+    ``trajectory_bag`` (``.bag`` is ROS 1's file extension); the mission is one ``mission.yaml``."""
+    if fmt == "mission":
+        return ["mission.yaml"]
+    ext = {"csv": ".csv", "json": ".json", "rosbag": "_bag"}[fmt]
+    return [f"trajectory{ext}" if i == 0 else f"trajectory_region{t.region}{ext}"
             for i, t in enumerate(motion.tours)]
 
 
