@@ -1,7 +1,8 @@
 """Maps: the workspace (free wedges of the lattice) and the readers that build it.
 
 Owns :class:`~htetran_opt.maps.workspace.Workspace` and its text / array forms
-(``workspace``), ROS ``map_server`` maps (``ros``) and the built-in maps with the one entry
+(``workspace``), ROS ``map_server`` maps (``ros``), occupancy grids and
+``nav_msgs/OccupancyGrid``-like messages (``occupancy``) and the built-in maps with the one entry
 point :func:`load_map` (``builtin``). May import ``htetran_opt.errors`` and
 ``htetran_opt.model.lattice`` only.
 """
