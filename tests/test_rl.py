@@ -180,6 +180,35 @@ def test_shared_baseline_advantages_are_centred_per_tileset():
     assert torch.allclose(ro.target, -ro.cost / 8)
 
 
+def test_pure_variant_uses_the_critic_baseline_and_the_reward_as_critic_target():
+    from solvers.rl.config import VARIANTS
+
+    cfg = TINY.replace(**VARIANTS["pure"])
+    assert not cfg.cost_bias and cfg.baseline == "critic" and cfg.critic_target == "reward"
+    policy, critic = models(cfg)
+    prep = batch(n=8, count=4)
+    ro = collect(policy, critic, cfg, prep, [None] * 4, np.random.default_rng(1),
+                 torch.Generator().manual_seed(1))
+    assert torch.allclose(ro.target, -ro.cost)  # Eq. 9: b(O) regressed on r(pi|O) = -L
+    adv = ro.target - ro.value  # Eq. 8: r(pi|O) - b(O), scaled by its spread
+    assert torch.allclose(ro.adv, adv / (adv.std() + 1e-8), atol=1e-5)
+    with pytest.raises(OptionError, match="critic_target"):
+        TINY.replace(critic_target="per_step")
+
+
+def test_pure_variant_is_registered_and_decodes_greedily():
+    spec = SPECS["rl-ppo-pure"]
+    assert spec.defaults["decode"] == "greedy" and spec.defaults["augment"] is False
+    f, d = instance(12, seed=3)
+    p = Problem(d, features=f)
+    r = solve(p, "rl-ppo-pure", seed=0)
+    assert sorted(r.order) == list(range(12))
+    assert "best of 1 rollout" in r.message and "rl_ppo_pure.pt" in r.message
+    cfg, _ = __import__("solvers.rl.infer", fromlist=["load_policy"]).load_policy(
+        checkpoint.WEIGHTS_DIR / "rl_ppo_pure.pt")
+    assert not cfg.cost_bias and cfg.baseline == "critic"
+
+
 # ---- training ----------------------------------------------------------------------------
 
 def test_curriculum_sizes():

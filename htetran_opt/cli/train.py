@@ -45,6 +45,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--pool", type=int, default=256, help="tilesets in the pool (default 256)")
     p.add_argument("--time-limit", type=float, default=None,
                    help="stop after this many seconds (with a checkpoint; default: no limit)")
+    p.add_argument("--variant", default="shipped", choices=("shipped", "pure"),
+                   help="shipped: the rl-ppo settings (cost prior, shared baseline); pure: the "
+                        "paper's network as written (no cost prior, critic baseline b(O), "
+                        "critic on r(pi|O)); --set overrides either (default shipped)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="a PPOConfig setting, repeatable (e.g. --set epochs=2)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -137,14 +141,14 @@ def run(args) -> int:
     if importlib.util.find_spec("torch") is None:
         raise solvers.MissingDependencyError(
             "htetran-opt train needs torch: pip install 'htetran-opt[rl]'")
-    from solvers.rl.config import PPOConfig
+    from solvers.rl.config import VARIANTS, PPOConfig
     from solvers.rl.train import train
 
     if args.tiles < 4:
         raise solvers.OptionError(f"--tiles: expected at least 4, got {args.tiles}")
     curriculum = _curriculum(args.curriculum, args.tiles)
-    cfg = PPOConfig.from_dict(PPOConfig().to_dict() | {"seed": args.seed,
-                                                       "threads": args.threads}
+    cfg = PPOConfig.from_dict(PPOConfig().to_dict() | VARIANTS[args.variant]
+                              | {"seed": args.seed, "threads": args.threads}
                               | _settings(args.set))
     log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr))
     log(f"train: generating a pool of {args.pool} tilesets and {args.val_size} validation "

@@ -8,6 +8,7 @@ from typing import Any
 from ..errors import OptionError
 
 BASELINES = ("shared", "critic")
+CRITIC_TARGETS = ("per_tile", "reward")
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,9 @@ class PPOConfig:
         tileset's ``group`` rollouts (a shared multi-start baseline, Kwon et al. 2020); the
         critic is still trained by Eq. 9 beside it and logged. ``"critic"``: the critic's
         b(O), as the paper.
+      critic_target: what the critic regresses on. ``"per_tile"``: the reward per tile
+        (-L / n, one scale for every tile count); ``"reward"``: r(pi | O) = -L itself, as
+        the paper's Eq. 9.
       critic_coef: weight of the critic's MSE (Eq. 9) in the summed loss.
       entropy_coef: weight of an entropy bonus (0: none).
       max_grad_norm: gradient-norm clip per network.
@@ -58,6 +62,7 @@ class PPOConfig:
     epochs: int = 3
     clip: float = 0.2
     baseline: str = "shared"
+    critic_target: str = "per_tile"
     critic_coef: float = 1.0
     entropy_coef: float = 0.0
     max_grad_norm: float = 1.0
@@ -89,6 +94,10 @@ class PPOConfig:
             raise OptionError(f"PPOConfig.baseline: expected one of {', '.join(BASELINES)}, "
                               f"got {self.baseline!r}")
 
+        if self.critic_target not in CRITIC_TARGETS:
+            raise OptionError(f"PPOConfig.critic_target: expected one of "
+                              f"{', '.join(CRITIC_TARGETS)}, got {self.critic_target!r}")
+
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
@@ -103,3 +112,13 @@ class PPOConfig:
 
     def replace(self, **changes: Any) -> PPOConfig:
         return PPOConfig.from_dict(self.to_dict() | changes)
+
+
+#: Named variants: the settings each changes from the defaults. ``shipped`` is the policy in
+#: ``weights/rl_ppo.pt``; ``pure`` is the paper's network as written (Bello's pointer network
+#: on the node features alone, no cost prior; the critic's b(O) as the baseline of Eq. 8; the
+#: critic regressed on r(pi | O) as Eq. 9; decoded greedily, see ``infer.rl_ppo_pure``).
+VARIANTS: dict[str, dict[str, Any]] = {
+    "shipped": {},
+    "pure": {"cost_bias": False, "baseline": "critic", "critic_target": "reward"},
+}

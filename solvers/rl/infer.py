@@ -1,8 +1,11 @@
 """Decoding a trained policy, and the ``rl-ppo`` entry point of the solver registry.
 
-The policy reads only the node features (x, y, shape, heading); every tour it proposes is
-scored with the problem's own cost matrix and the cheapest is kept, so any matrix with
-features works, and any tile count (the networks are recurrent over the nodes).
+The policy reads the node features (x, y, shape, heading) and, when its config has
+``cost_bias`` (the shipped ``rl-ppo``), the problem's cost matrix too: the arc costs from the
+current tile, normalised, enter the pointer logits. The ``pure`` variant (``rl-ppo-pure``)
+reads the node features only. Every tour it proposes is scored with the problem's own cost
+matrix and the cheapest is kept, so any matrix with features works, and any tile count (the
+networks are recurrent over the nodes).
 
 decode:
 * ``"greedy"``: one greedy tour from the fixed start, or, with no fixed start, from the first
@@ -140,3 +143,20 @@ def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Gener
         msg += "; stopped by the time limit"
     return Outcome(tuple(int(v) for v in order),
                    Status.TIME_LIMIT if stopped else Status.FEASIBLE, message=msg)
+
+
+PURE_WEIGHTS_NAME = "rl_ppo_pure.pt"
+
+
+def rl_ppo_pure(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
+                decode: str = "greedy", samples: int = 16, augment: bool = False,
+                temperature: float = 1.0, weights: str | None = None,
+                threads: int = 1) -> Outcome:
+    """Registry entry point of ``rl-ppo-pure``: the paper's network as written (config
+    variant ``pure``), decoded greedily by default, weights ``weights/rl_ppo_pure.pt``."""
+    from .checkpoint import WEIGHTS_DIR
+
+    path = weights if weights is not None else str(WEIGHTS_DIR / PURE_WEIGHTS_NAME)
+    return rl_ppo(problem, init=init, time_limit=time_limit, rng=rng, decode=decode,
+                  samples=samples, augment=augment, temperature=temperature, weights=path,
+                  threads=threads)

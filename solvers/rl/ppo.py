@@ -11,10 +11,12 @@ Advantage A = r(pi | O) - b(O) with, by ``PPOConfig.baseline``:
 * ``"critic"``: b(O) is the critic's estimate, as in the paper.
 
 Either way the critic is trained by the mean-squared error of Eq. 9 against the reward per
-tile (-L / n). Advantages are divided by their standard deviation over the batch. The
-policy loss is PPO's clipped surrogate on the per-decision probability ratio
-``p_theta(a_t | o_t) / p_theta_old(a_t | o_t)`` with the tour's advantage for every decision,
-optimised for ``epochs`` passes of ``minibatch`` rollouts over each batch.
+tile (-L / n; ``critic_target="per_tile"``) or the reward r(pi | O) = -L itself
+(``critic_target="reward"``, the paper's Eq. 9 as written). Advantages are divided by
+their standard deviation over the batch. The policy loss is PPO's clipped surrogate on the
+per-decision probability ratio ``p_theta(a_t | o_t) / p_theta_old(a_t | o_t)`` with the
+tour's advantage for every decision, optimised for ``epochs`` passes of ``minibatch``
+rollouts over each batch.
 """
 
 from __future__ import annotations
@@ -77,7 +79,7 @@ class Rollouts:
     logp: torch.Tensor  # (R, n - 1) under the policy that drew them
     cost: torch.Tensor  # (R,)
     adv: torch.Tensor  # (R,)
-    target: torch.Tensor  # (R,) critic target: reward per tile
+    target: torch.Tensor  # (R,) critic target: reward per tile, or the reward
     value: torch.Tensor  # (R,) critic estimate when drawn
 
     def __len__(self) -> int:
@@ -107,7 +109,7 @@ def collect(policy: PointerPolicy, critic: Critic, cfg: PPOConfig, prep: Prepare
     cost = tour_costs(prep.cost.repeat_interleave(g, dim=0), tours,
                       prep.closed.repeat_interleave(g))
     value = critic(x)
-    target = -cost / n
+    target = -cost / n if cfg.critic_target == "per_tile" else -cost
     if cfg.baseline == "shared":
         c = cost.view(i_count, g)
         mean = c.mean(1, keepdim=True)

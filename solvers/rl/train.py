@@ -189,7 +189,7 @@ def train(sample: Sampler, *, steps: int, cfg: PPOConfig | None = None,
             step += 1
             info: dict[str, Any] = {"step": step, "steps": steps, "n": n,
                                     "cost": float(ro.cost.mean()),
-                                    "reward_per_tile": float(ro.target.mean()),
+                                    "reward_per_tile": -float(ro.cost.mean()) / n,
                                     "sec_per_step": time.perf_counter() - ts, **stats}
             if validation is not None and (step % cfg.val_every == 0 or step == steps):
                 last_gap = validation_gap(policy, validation, dev)
