@@ -11,20 +11,96 @@ from __future__ import annotations
 import difflib
 import importlib
 import importlib.util
+import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import MissingDependencyError, UnknownSolverError
+import numpy as np
+
+from .errors import MissingDependencyError, OptionError, UnknownSolverError
+
+_KINDS = ("int", "float", "bool", "choice", "str", "path")
 
 
 @dataclass(frozen=True)
 class Option:
-    """One option a solver declares: its name, default and a one-line meaning."""
+    """One option a solver declares, as checked data.
+
+    name, default, doc: the key, its default and a one-line meaning.
+    kind: "int" (an integer, not a bool), "float" (a finite real number), "bool", "choice"
+        (one of ``choices``), "str" or "path" (a string or ``os.PathLike``).
+    low, high: inclusive bounds of an int or float (None: unbounded); ``low_open``: the
+        lower bound itself is excluded (``low=0, low_open=True`` means > 0).
+    none_ok: None is accepted too (it means what ``doc`` says).
+    """
 
     name: str
     default: Any
     doc: str
+    kind: str = "str"
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple[Any, ...] = ()
+    none_ok: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise ValueError(f"option '{self.name}': kind must be one of {_KINDS}")
+        if self.kind == "choice" and not self.choices:
+            raise ValueError(f"option '{self.name}': a choice needs choices")
+        if self.default is not None or not self.none_ok:
+            self.check(self.default, "default")
+
+    def describe(self) -> str:
+        """What the option accepts, in words (``"an integer >= 1 or None"``)."""
+        if self.kind == "choice":
+            text = "one of " + ", ".join(repr(c) for c in self.choices)
+        else:
+            text = {"int": "an integer", "float": "a number", "bool": "True or False",
+                    "str": "a string", "path": "a file path"}[self.kind]
+            if self.low is not None and self.high is not None and not self.low_open:
+                text += f" in [{self.low:g}, {self.high:g}]"
+            else:
+                if self.low is not None:
+                    text += f" {'>' if self.low_open else '>='} {self.low:g}"
+                if self.high is not None:
+                    text += f"{' and' if self.low is not None else ''} <= {self.high:g}"
+        return text + (" or None" if self.none_ok else "")
+
+    def check(self, value: Any, where: str = "") -> Any:
+        """``value`` normalised (numpy scalars to Python ones), or an ``OptionError``."""
+        if value is None and self.none_ok:
+            return None
+        ok = True
+        out = value
+        if self.kind == "int":
+            ok = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+            out = int(value) if ok else value
+        elif self.kind == "float":
+            ok = (isinstance(value, (int, float, np.integer, np.floating))
+                  and not isinstance(value, (bool, np.bool_)) and math.isfinite(value))
+            out = float(value) if ok else value
+        elif self.kind == "bool":
+            ok = isinstance(value, (bool, np.bool_))
+            out = bool(value) if ok else value
+        elif self.kind == "choice":
+            ok = any(type(value) is type(c) and value == c for c in self.choices)
+        elif self.kind == "str":
+            ok = isinstance(value, str)
+        elif self.kind == "path":
+            ok = isinstance(value, (str, os.PathLike))
+        if ok and self.kind in ("int", "float"):
+            if self.low is not None:
+                ok = out > self.low if self.low_open else out >= self.low
+            if ok and self.high is not None:
+                ok = out <= self.high
+        if not ok:
+            at = f" ({where})" if where else ""
+            raise OptionError(f"{self.name}{at}: expected {self.describe()}, got {value!r}")
+        return out
 
 
 @dataclass(frozen=True)
@@ -108,8 +184,19 @@ class Availability:
         return self.spec.name
 
 
+# OR-Tools routing enum names (routing_enums_pb2, ortools 9.10+), without UNSET.
+_FIRST_SOLUTIONS = (
+    "AUTOMATIC", "PATH_CHEAPEST_ARC", "PATH_MOST_CONSTRAINED_ARC", "EVALUATOR_STRATEGY",
+    "SAVINGS", "PARALLEL_SAVINGS", "SWEEP", "CHRISTOFIDES", "ALL_UNPERFORMED", "BEST_INSERTION",
+    "PARALLEL_CHEAPEST_INSERTION", "SEQUENTIAL_CHEAPEST_INSERTION", "LOCAL_CHEAPEST_INSERTION",
+    "LOCAL_CHEAPEST_COST_INSERTION", "GLOBAL_CHEAPEST_ARC", "LOCAL_CHEAPEST_ARC",
+    "FIRST_UNBOUND_MIN_VALUE")
+_METAHEURISTICS = ("AUTOMATIC", "GREEDY_DESCENT", "GUIDED_LOCAL_SEARCH", "SIMULATED_ANNEALING",
+                   "TABU_SEARCH", "GENERIC_TABU_SEARCH")
+
 _LS_ROUNDS = Option("max_rounds", None,
-                    "stop after this many improving rounds (None: to a local optimum)")
+                    "stop after this many improving rounds (None: to a local optimum)",
+                    kind="int", low=0, none_ok=True)
 
 SPECS: dict[str, SolverSpec] = {}
 
@@ -132,7 +219,7 @@ register(SolverSpec(
     options=(Option("starts", None,
                     "start nodes tried; None: all while starts * n^2 <= 1e8, else as many as "
                     "fit that budget (node 0 or the fixed start plus seeded random ones); "
-                    "sparse: the budget is starts * n <= 1e5"),),
+                    "sparse: the budget is starts * n <= 1e5", kind="int", low=1, none_ok=True),),
 ))
 register(SolverSpec(
     name="2opt",
@@ -152,8 +239,51 @@ register(SolverSpec(
     scaling="O(segment_max n^2) numpy per round; n = 1,000 in seconds; sparse: candidate "
             "lists + don't-look bits, O(segment_max active k) per round",
     can_improve=True,
-    options=(_LS_ROUNDS, Option("segment_max", 3, "longest segment moved (1..3 is Or-opt)")),
+    options=(_LS_ROUNDS, Option("segment_max", 3, "longest segment moved (1..3 is Or-opt)",
+                                kind="int", low=1, high=10)),
     sparse_entry_point="solvers.sparse_search:or_opt",
+))
+
+
+register(SolverSpec(
+    name="ils",
+    entry_point="solvers.ils:ils",
+    description="iterated local search compiled with numba: 2-opt (asymmetric deltas), Or-opt, "
+                "or-3opt on neighbour lists with don't-look bits, double-bridge kicks; seeded, "
+                "anytime",
+    scaling="TSPLIB <= 1,002 nodes within ~1 % in 10 s (benchmarks/results/tours.md); "
+            "O(n k) memory beyond the matrix; sparse: candidate arcs only, n = 10,000+",
+    requires="numba",
+    can_improve=True,
+    options=(Option("kicks", None, "kick + local search rounds; None: until the time limit, "
+                                   "or 50 per node without one (then the same seed gives the "
+                                   "same tour)", kind="int", low=0, none_ok=True),
+             Option("neighbours", 10, "candidate successors and predecessors per node",
+                    kind="int", low=1, high=100),
+             Option("segment_max", 3, "longest segment moved by Or-opt", kind="int", low=1,
+                    high=10),
+             Option("window", 30, "longest block a kick moves", kind="int", low=1),
+             Option("kick_swaps", 4, "double bridges per kick, near each other", kind="int",
+                    low=1, high=20),
+             Option("or3opt", True, "also try or-3opt segment insertion", kind="bool")),
+    sparse_entry_point="solvers.ils:ils_sparse",
+))
+
+register(SolverSpec(
+    name="auto",
+    entry_point="solvers.auto:auto",
+    description="the default: a declared portfolio in one budget: ils, then exact with its "
+                "proof up to exact_max_n nodes, else a lower bound; every step in "
+                "Result.steps",
+    scaling="as ils and exact; 10 s by default",
+    requires="numba",
+    can_improve=True,
+    default_time_limit=10.0,
+    options=(Option("exact_max_n", 100, "largest closed-form size for which exact is tried",
+                    kind="int", low=0),
+             Option("kicks", None, "ILS rounds of the first step (None: 50 per node, cut by "
+                                   "the budget)", kind="int", low=0, none_ok=True)),
+    sparse_entry_point="solvers.auto:auto",
 ))
 
 
@@ -198,8 +328,10 @@ register(SolverSpec(
             "are easier; HiGHS DFJ: n <= ~75",
     is_exact=True,
     can_improve=True,
-    options=(Option("backend", "cpsat", "'cpsat' (OR-Tools CP-SAT) or 'highs' (DFJ re-solve)"),
-             Option("workers", 2, "CP-SAT worker threads (1 uses linearization_level 2)")),
+    options=(Option("backend", "cpsat", "'cpsat' (OR-Tools CP-SAT) or 'highs' (DFJ re-solve)",
+                    kind="choice", choices=("cpsat", "highs")),
+             Option("workers", 2, "CP-SAT worker threads (1 uses linearization_level 2)",
+                    kind="int", low=1, high=64)),
 ))
 
 register(SolverSpec(
@@ -209,10 +341,11 @@ register(SolverSpec(
     scaling="sym n = 1,000: ~4.5 s per run; ATSP n = 200: ~1 s per run (runs=1)",
     requires="elkai",
     extra="lkh",
-    options=(Option("runs", 10, "independent LKH runs (LKH RUNS)"),
-             Option("max_trials", None, "trials per run (LKH MAX_TRIALS; None: LKH's default n)"),
+    options=(Option("runs", 10, "independent LKH runs (LKH RUNS)", kind="int", low=1),
+             Option("max_trials", None, "trials per run (LKH MAX_TRIALS; None: chosen by size, "
+                                        "see solvers.lkh)", kind="int", low=1, none_ok=True),
              Option("isolate", True, "run LKH in a child process so a C abort cannot kill the "
-                                     "caller")),
+                                     "caller", kind="bool")),
     licence="LKH-3: free for academic and non-commercial use only",
 ))
 
@@ -225,11 +358,14 @@ register(SolverSpec(
             "(candidate domains, Python callback): n = 10,000 runs, 30 s gains ~0.4 %",
     can_improve=True,
     default_time_limit=5.0,
-    options=(Option("first_solution", "PATH_CHEAPEST_ARC", "FirstSolutionStrategy name"),
+    options=(Option("first_solution", "PATH_CHEAPEST_ARC", "FirstSolutionStrategy name",
+                    kind="choice", choices=_FIRST_SOLUTIONS),
              Option("metaheuristic", "GUIDED_LOCAL_SEARCH", "LocalSearchMetaheuristic name "
                                                              "(GREEDY_DESCENT stops at a local "
-                                                             "optimum)"),
-             Option("solution_limit", None, "stop after this many solutions (None: time only)")),
+                                                             "optimum)",
+                    kind="choice", choices=_METAHEURISTICS),
+             Option("solution_limit", None, "stop after this many solutions (None: time only)",
+                    kind="int", low=1, none_ok=True)),
     sparse_entry_point="solvers.ortools_routing:ortools_sparse",
 ))
 
@@ -239,18 +375,23 @@ register(SolverSpec(
     description="elitist Ant System on directed pheromone (the paper's ACO baseline), seeded",
     scaling="O(iterations x ants x n^2); n = 1,000: ~0.1 s per iteration with 20 ants",
     can_improve=True,
-    options=(Option("ants", 20, "ants per iteration"),
-             Option("iterations", 100, "iterations (the time limit may stop it sooner)"),
-             Option("alpha", 1.0, "pheromone exponent"),
-             Option("beta", 3.0, "heuristic (1 / cost) exponent"),
-             Option("rho", 0.1, "evaporation rate per iteration, 0..1"),
-             Option("elite", 5.0, "weight of the best-so-far tour's deposit (ants' units)")),
+    options=(Option("ants", 20, "ants per iteration", kind="int", low=1),
+             Option("iterations", 100, "iterations (the time limit may stop it sooner)",
+                    kind="int", low=1),
+             Option("alpha", 1.0, "pheromone exponent", kind="float", low=0, high=20),
+             Option("beta", 3.0, "heuristic (1 / cost) exponent", kind="float", low=0, high=20),
+             Option("rho", 0.1, "evaporation rate per iteration, 0..1", kind="float", low=0,
+                    high=1),
+             Option("elite", 5.0, "weight of the best-so-far tour's deposit (ants' units)",
+                    kind="float", low=0)),
 ))
 
 _SWEEP_OPTS = (
-    Option("cell_m", None, "grid spacing in metres (None: median nearest-neighbour spacing)"),
+    Option("cell_m", None, "grid spacing in metres (None: median nearest-neighbour spacing)",
+           kind="float", low=0, low_open=True, none_ok=True),
     Option("threshold_m", None, "the paper's rule: link to the next waypoint in sweep order "
-                                "nearer than this (None: pure sweep)"),
+                                "nearer than this (None: pure sweep)",
+           kind="float", low=0, low_open=True, none_ok=True),
 )
 register(SolverSpec(
     name="zigzag",
@@ -258,7 +399,8 @@ register(SolverSpec(
     description="boustrophedon rows over the waypoint coordinates (paper baseline; costs unused)",
     scaling="O(n log n); O(n^2) with threshold_m",
     needs_coords=True,
-    options=(Option("axis", "x", "'x': rows of constant y swept along x; 'y': columns"),
+    options=(Option("axis", "x", "'x': rows of constant y swept along x; 'y': columns",
+                    kind="choice", choices=("x", "y")),
              *_SWEEP_OPTS),
 ))
 register(SolverSpec(
@@ -282,14 +424,18 @@ register(SolverSpec(
     extra="rl",
     options=(Option("decode", "sample", "'greedy' (one tour), 'sample' (greedy + `samples` "
                                         "sampled tours) or 'multistart' (greedy from every "
-                                        "start tile when the start is free)"),
-             Option("samples", 16, "sampled tours per quarter turn with decode='sample'"),
-             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))"),
+                                        "start tile when the start is free)",
+                    kind="choice", choices=("greedy", "sample", "multistart")),
+             Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
+                    kind="int", low=1),
+             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
+                    kind="float", low=0, low_open=True),
              Option("augment", True, "also decode the 3 other quarter turns of the tileset "
-                                     "(positions and headings; never mirrored)"),
+                                     "(positions and headings; never mirrored)", kind="bool"),
              Option("weights", None, "checkpoint file (None: the shipped "
-                                     "solvers/rl/weights/rl_ppo.pt)"),
-             Option("threads", 1, "torch threads while decoding")),
+                                     "solvers/rl/weights/rl_ppo.pt)", kind="path",
+                    none_ok=True),
+             Option("threads", 1, "torch threads while decoding", kind="int", low=1, high=256)),
 ))
 register(SolverSpec(
     name="rl-ppo-pure",
@@ -302,11 +448,15 @@ register(SolverSpec(
     requires="torch",
     extra="rl",
     options=(Option("decode", "greedy", "'greedy' (one tour, the paper's), 'sample' or "
-                                        "'multistart' (as rl-ppo)"),
-             Option("samples", 16, "sampled tours per quarter turn with decode='sample'"),
-             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))"),
-             Option("augment", False, "also decode the 3 other quarter turns"),
+                                        "'multistart' (as rl-ppo)",
+                    kind="choice", choices=("greedy", "sample", "multistart")),
+             Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
+                    kind="int", low=1),
+             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
+                    kind="float", low=0, low_open=True),
+             Option("augment", False, "also decode the 3 other quarter turns", kind="bool"),
              Option("weights", None, "checkpoint file (None: the shipped "
-                                     "solvers/rl/weights/rl_ppo_pure.pt)"),
-             Option("threads", 1, "torch threads while decoding")),
+                                     "solvers/rl/weights/rl_ppo_pure.pt)", kind="path",
+                    none_ok=True),
+             Option("threads", 1, "torch threads while decoding", kind="int", low=1, high=256)),
 ))
