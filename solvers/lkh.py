@@ -43,8 +43,8 @@ MAX_INT_COST = 1e7
 # above this many closed-form nodes: no subgradient ascent, 300 trials per run by default
 ASCENT_MAX_N = 300
 _LARGE_TRIALS = 300
-# the longest time limit passed on (seconds; 1e308 would overflow LKH's clock arithmetic)
-_MAX_LIMIT_S = 1e7
+# the longest time limit passed on (seconds; 1e308 overflows the child-process timeout)
+_MAX_LIMIT_S = 1e6
 
 
 def _preprocess_estimate(m: int) -> float:

@@ -30,7 +30,7 @@ from htetran_opt.planning.params import check_solver as _check_solver_name
 
 PAPER_MAPS = ("scenario1", "scenario2", "testbed")
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
-PAPER_SOLVERS = ("zigzag", "spiral", "nearest+oropt", "aco", "ortools", "lkh", "exact")
+PAPER_SOLVERS = ("zigzag", "spiral", "nearest+oropt", "auto", "aco", "ortools", "lkh", "exact")
 DEFAULT_SEEDS = 3
 #: The paper suite tiles every map once, with this seed; the run seeds vary the solvers.
 PAPER_TILING_SEED = 0
@@ -276,7 +276,7 @@ def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: in
         return Suite("paper", "maps", tuple(expand("paper", "maps", maps, names, seeds_l, base)),
                      "built-in: the paper's scenario1, scenario2 and testbed maps")
     if name == "generated":
-        names = solver_names or ["zigzag", "spiral", "nearest+oropt", "aco", "ortools"]
+        names = solver_names or ["zigzag", "spiral", "nearest+oropt", "auto", "aco", "ortools"]
         maps = [MapSpec(f"{g}-{n}", f"{g}:{n}") for n in (sizes or GENERATED_SIZES)
                 for g in GENERATORS]
         return Suite("generated", "maps",

@@ -33,7 +33,7 @@ __all__ = ["DEFAULT_SOLVER", "EXPORT_FORMATS", "MOTION_MODES", "OBJECTIVES", "PR
            "ParamsError", "PlanParams", "TILING_METHODS", "TRAVEL_MODES", "check_objective",
            "check_solver", "did_you_mean"]
 
-DEFAULT_SOLVER = "nearest+oropt"
+DEFAULT_SOLVER = "auto"  # the declared portfolio of solvers.auto (ils, exact or a bound)
 #: How moves between tiles are priced and driven (``htetran_opt.planning.travel``).
 TRAVEL_MODES = ("geodesic", "straight")
 #: What the tour minimises (``htetran_opt.planning.objectives``): ``cost-weight`` is the

@@ -112,6 +112,20 @@ def _region_tour(ws, model, tiles, index, region, result, lengths, closed):
     return RegionTour(region, tuple(order), result, moves), cost
 
 
+# re-polishing after a region's costs change: the compiled local search without kicks
+_POLISH_OPTIONS = {"ils": {"kicks": 0}}
+
+
+def _polisher(chain) -> str:
+    """The improver that re-polishes an order after its costs change (repricing, pose choice):
+    the chain's last stage when it improves, else ``oropt``; the ``auto`` portfolio is not run
+    again whole but polished by ``ils`` without kicks (its compiled local search)."""
+    last = chain[-1]
+    if last.name == "auto":
+        return "ils"
+    return last.name if last.can_improve else "oropt"
+
+
 def _choose_poses(model, alt, options, choice, index, result, lengths, closed, improver, seed,
                   time_limit):
     """Alternate optimal configurations for the order and re-improving the order (see poses).
@@ -131,7 +145,8 @@ def _choose_poses(model, alt, options, choice, index, result, lengths, closed, i
         sub = alt.take(choice[index])
         problem = solvers.Problem(model.matrix(sub, factor=factor_matrix), closed=closed,
                                   features=sub.features(), name=result.solver)
-        better = solvers.solve(problem, improver, seed=seed, time_limit=time_limit, init=order)
+        better = solvers.solve(problem, improver, seed=seed, time_limit=time_limit, init=order,
+                               **_POLISH_OPTIONS.get(improver, {}))
         current = better
     return current, alt.take(choice[index])
 
@@ -203,7 +218,7 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
                            f"{DENSE_MAX_TILES} tiles")
     if pose_choice:
-        improver = chain[-1].name if chain[-1].can_improve else "oropt"
+        improver = _polisher(chain)
         alt, owner, choice = alternatives(tiling)
         options = [np.flatnonzero(owner == t) for t in range(len(tiles))]
     tours, region_costs = [], []
