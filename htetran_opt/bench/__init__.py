@@ -79,6 +79,12 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
     files = {"pareto.csv": csv_text(rows).encode(),
              "pareto.md": markdown(rows, title=f"Benchmark: {suite.name}",
                                    header=header).encode()}
+    if suite.name == "paper":  # the paper's Tables 3 and 4 beside ours
+        from htetran_opt.bench.replication import replication_markdown, tiles_per_map
+
+        files["REPLICATION.md"] = replication_markdown(
+            rows, header=header,
+            tiles_of=tiles_per_map([m.source for m in suite.maps])).encode()
     writers = {name: (lambda p, data=data: p.write_bytes(data)) for name, data in files.items()}
     if plots:
         writers["pareto.png"] = lambda p: pareto_png(rows, p)

@@ -3,7 +3,8 @@
 A suite expands into :class:`RunSpec` items, one per map × solver × seed, each carrying its
 fully resolved configuration, so that a run can be repeated from its CSV row alone.
 
-Built-in suites: ``paper`` (the scenario1, scenario2 and testbed maps), ``generated`` (random
+Built-in suites: ``paper`` (the scenario1 and scenario2 maps; the paper's testbed is the
+scenario-1 room; zigzag and spiral with the paper's linking threshold), ``generated`` (random
 rooms and office floors of given tile counts; the run seed picks the workspace), ``tsplib``
 (the ``.tsp``/``.atsp`` files of a folder, pure tour quality). Any other name is read as a suite
 TOML file (:mod:`.suite_file`; :func:`~.suite_file.resolve_suite` finds either).
@@ -28,7 +29,7 @@ from htetran_opt.maps.builtin import DEFAULT_MAPS
 from htetran_opt.planning.params import ParamsError, PlanParams
 from htetran_opt.planning.params import check_solver as _check_solver_name
 
-PAPER_MAPS = ("scenario1", "scenario2", "testbed")
+PAPER_MAPS = ("scenario1", "scenario2")  # "testbed" is the scenario1 room: not run twice
 #: Solvers of the recorded paper suite (rl-ppo is added when it is registered and runs here).
 PAPER_SOLVERS = ("zigzag", "spiral", "nearest+oropt", "auto", "aco", "ortools", "lkh", "exact")
 DEFAULT_SEEDS = 3
@@ -273,8 +274,10 @@ def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: in
     if name == "paper":
         names = solver_names or default_paper_solvers()
         maps = [MapSpec(m, m) for m in PAPER_MAPS]
-        return Suite("paper", "maps", tuple(expand("paper", "maps", maps, names, seeds_l, base)),
-                     "built-in: the paper's scenario1, scenario2 and testbed maps")
+        return Suite("paper", "maps", tuple(expand("paper", "maps", maps, names, seeds_l, base,
+                                                   paper_sweep_options())),
+                     "built-in: the paper's scenario1 (also its testbed) and scenario2 maps, "
+                     "zigzag/spiral with the paper's threshold rule")
     if name == "generated":
         names = solver_names or ["zigzag", "spiral", "nearest+oropt", "auto", "aco", "ortools"]
         maps = [MapSpec(f"{g}-{n}", f"{g}:{n}") for n in (sizes or GENERATED_SIZES)
@@ -297,10 +300,22 @@ def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: in
 
 def default_paper_solvers() -> list[str]:
     names = list(PAPER_SOLVERS)
-    spec = solvers.SPECS.get("rl-ppo")
-    if spec is not None and spec.installed:
-        names.append("rl-ppo")
+    for rl in ("rl-ppo", "rl-ppo-pure"):
+        spec = solvers.SPECS.get(rl)
+        if spec is not None and spec.installed:
+            names.append(rl)
     return names
+
+
+def paper_sweep_options() -> dict[str, dict]:
+    """zigzag and spiral with the paper's linking rule: the next waypoint nearer than 5 grid
+    cells when there is one (``paper_tables.SWEEP_THRESHOLD_CELLS`` x the built-in robot's
+    cell side, 5 x 0.297 m = 1.485 m)."""
+    from htetran_opt.model.paper_tables import SWEEP_THRESHOLD_CELLS
+    from htetran_opt.model.robot import load_robot
+
+    threshold = SWEEP_THRESHOLD_CELLS * load_robot().cell_size_m
+    return {"zigzag": {"threshold_m": threshold}, "spiral": {"threshold_m": threshold}}
 
 
 def tsplib_maps(folder: str | Path, max_n: int, where: str) -> list[MapSpec]:

@@ -141,3 +141,28 @@ def problems(src: str, dst: str) -> tuple[str, ...]:
 #: resolves from the hinge model (16 of the 20 shape changes; the other four are printed
 #: consistently and used as printed).
 RESOLVED = {(s, d): problems(s, d) for s in ORDER for d in ORDER if problems(s, d)}
+
+# Tables 3 and 4 of the paper, as printed (the replication report sets ours beside them).
+# Table 3 (simulation): 2-D distance [m], total cost weight [printed "Nm"], running time [s];
+# the text gives no RL row ("around 7 % better than ACO").
+TABLE3 = {
+    "zigzag": {"distance_m": 51.43, "cost": 382.26, "running_time_s": 0.05},
+    "spiral": {"distance_m": 50.91, "cost": 384.32, "running_time_s": 0.06},
+    "ACO": {"distance_m": 49.42, "cost": 322.15, "running_time_s": 6.21},
+}
+# Table 4 (real testbed): cost weight, energy [J] and its translation / transformation /
+# orientation split [J], travel time [s].
+TABLE4 = {
+    "zigzag": {"cost": 382.26, "energy_J": 63.26, "translation_J": 32.39,
+               "transformation_J": 19.52, "orientation_J": 11.35, "time_s": 1683},
+    "spiral": {"cost": 384.32, "energy_J": 60.26, "translation_J": 30.32,
+               "transformation_J": 19.11, "orientation_J": 10.83, "time_s": 1679},
+    "ACO": {"cost": 322.15, "energy_J": 53.59, "translation_J": 25.51,
+            "transformation_J": 17.95, "orientation_J": 10.13, "time_s": 1244},
+    "RL": {"cost": 315.36, "energy_J": 51.15, "translation_J": 26.24,
+           "transformation_J": 15.56, "orientation_J": 9.35, "time_s": 1212},
+}
+#: The zigzag / spiral linking threshold of the paper (Sect. 4: "less than the defined
+#: threshold of 5"; no unit printed). Read as 5 grid cells: the paper's waypoints live on its
+#: tiling grid, whose cell is ours (the block's hypotenuse, robot.cell_size_m).
+SWEEP_THRESHOLD_CELLS = 5

@@ -1,0 +1,274 @@
+"""REPLICATION.md: the paper's Tables 3 and 4 beside this run's, for the ``paper`` suite.
+
+The paper's testbed is its scenario-1 room, and Tables 3 and 4 print the same cost weights,
+so both tables are set against our ``scenario1`` (``testbed`` is the same room); ``scenario2``
+follows with our figures alone (the paper prints none for it). Rows are the paper's methods
+(zigzag, spiral, ACO, RL) with the solver that plays each here, then the solvers the paper does
+not have. Absolute sizes cannot transfer (the paper prints neither its map nor its tile size,
+block masses or turning lengths), so each table is followed by the ratios to ACO, paper and
+ours, and the report ends with every deviation we know of and its cause, with our numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from htetran_opt.model.paper_tables import SWEEP_THRESHOLD_CELLS, TABLE3, TABLE4
+
+#: The paper's methods and the solvers that play them here (RL: the network as the paper
+#: wrote it, then the shipped policy with its cost prior).
+METHODS = (("zigzag", "zigzag"), ("spiral", "spiral"), ("ACO", "aco"),
+           ("RL", "rl-ppo-pure"), ("RL", "rl-ppo"))
+TABLE_MAP = "scenario1"
+
+_COLS = ("path_length_m", "cost", "compute_time_s", "energy_J", "energy_translation_J",
+         "energy_transformation_J", "energy_orientation_J", "time_s", "n", "gap",
+         "cost_transformation")
+
+
+def _num(v) -> float | None:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def means(rows: Sequence[dict]) -> dict[tuple[str, str], dict[str, float]]:
+    """(map, solver) -> mean of each column over the successful runs (and ``runs``)."""
+    acc: dict[tuple[str, str], dict[str, list[float]]] = {}
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        rec = acc.setdefault((r["map"], r["solver"]), {c: [] for c in _COLS})
+        for c in _COLS:
+            x = _num(r.get(c))
+            if x is not None:
+                rec[c].append(x)
+    out = {}
+    for k, rec in acc.items():
+        out[k] = {c: sum(v) / len(v) for c, v in rec.items() if v}
+        out[k]["runs"] = max((len(v) for v in rec.values()), default=0)
+    return out
+
+
+def _f(x, digits=2) -> str:
+    return "—" if x is None else f"{x:.{digits}f}"
+
+
+def _ratio(a, b) -> str:
+    return "—" if a is None or b in (None, 0) else f"{a / b:.3f}"
+
+
+def _pct(a, b) -> str:
+    return "—" if a is None or b in (None, 0) else f"{100 * (a / b - 1):+.1f} %"
+
+
+def _solvers(m: dict, map_name: str) -> list[str]:
+    return [s for (mp, s) in m if mp == map_name]
+
+
+def _table3(m, map_name) -> list[str]:
+    lines = [f"### Table 3 — simulation: paper vs `{map_name}`", "",
+             "| approach (paper) | solver here | 2-D distance (m) paper | here | "
+             "cost weight paper (Nm) | here (kg·m) | running time (s) paper | here |",
+             "|---|---|---|---|---|---|---|---|"]
+    ours_done = set()
+    for paper, solver in METHODS:
+        p = TABLE3.get(paper, {})
+        o = m.get((map_name, solver))
+        ours_done.add(solver)
+        lines.append(f"| {paper} | {solver}{'' if o else ' (not run)'} | "
+                     f"{_f(p.get('distance_m'))} | {_f(o and o.get('path_length_m'))} | "
+                     f"{_f(p.get('cost'))} | {_f(o and o.get('cost'))} | "
+                     f"{_f(p.get('running_time_s'))} | {_f(o and o.get('compute_time_s'), 3)} |")
+    for solver in _solvers(m, map_name):
+        if solver not in ours_done:
+            o = m[(map_name, solver)]
+            lines.append(f"| — | {solver} | — | {_f(o.get('path_length_m'))} | — | "
+                         f"{_f(o.get('cost'))} | — | {_f(o.get('compute_time_s'), 3)} |")
+    lines.append("")
+    return lines
+
+
+def _table4(m, map_name) -> list[str]:
+    keys = (("cost", "cost", 2), ("energy_J", "energy_J", 2),
+            ("translation_J", "energy_translation_J", 2),
+            ("transformation_J", "energy_transformation_J", 2),
+            ("orientation_J", "energy_orientation_J", 2), ("time_s", "time_s", 0))
+    lines = [f"### Table 4 — testbed: paper vs `{map_name}` (the testbed room)", "",
+             "Each cell: paper / here. Cost weight in the paper's Nm / our kg·m; energy and its "
+             "split in J; travel time in s.", "",
+             "| method (paper) | solver here | cost weight | energy | translation | "
+             "transformation | orientation | travel time |",
+             "|---|---|---|---|---|---|---|---|"]
+    done = set()
+    for paper, solver in METHODS:
+        p = TABLE4.get(paper, {})
+        o = m.get((map_name, solver)) or {}
+        done.add(solver)
+        cells = [f"{_f(p.get(pk), d)} / {_f(o.get(ok), d)}" for pk, ok, d in keys]
+        lines.append(f"| {paper} | {solver}{'' if o else ' (not run)'} | " + " | ".join(cells)
+                     + " |")
+    for solver in _solvers(m, map_name):
+        if solver not in done:
+            o = m[(map_name, solver)]
+            cells = [f"— / {_f(o.get(ok), d)}" for _, ok, d in keys]
+            lines.append(f"| — | {solver} | " + " | ".join(cells) + " |")
+    lines.append("")
+    return lines
+
+
+def _ratios(m, map_name) -> list[str]:
+    aco = m.get((map_name, "aco"), {})
+    cols = (("2-D distance", "distance_m", "path_length_m", TABLE3),
+            ("cost weight", "cost", "cost", TABLE4), ("energy", "energy_J", "energy_J", TABLE4),
+            ("travel time", "time_s", "time_s", TABLE4))
+    lines = [f"### Ratios to ACO (`{map_name}`) — the quantity that can transfer", "",
+             "Each cell: paper / here (method ÷ ACO; below 1 is better than ACO).", "",
+             "| method (paper) | solver here | " + " | ".join(c[0] for c in cols) + " |",
+             "|---|---|" + "---|" * len(cols)]
+    for paper, solver in METHODS:
+        o = m.get((map_name, solver), {})
+        cells = []
+        for _, pk, ok, table in cols:
+            p = table.get(paper, {}).get(pk)
+            pa = table.get("ACO", {}).get(pk)
+            cells.append(f"{_ratio(p, pa)} / {_ratio(o.get(ok), aco.get(ok))}")
+        lines.append(f"| {paper} | {solver} | " + " | ".join(cells) + " |")
+    for solver in _solvers(m, map_name):
+        if solver in {s for _, s in METHODS}:
+            continue
+        o = m[(map_name, solver)]
+        cells = [f"— / {_ratio(o.get(ok), aco.get(ok))}" for _, _, ok, _ in cols]
+        lines.append(f"| — | {solver} | " + " | ".join(cells) + " |")
+    lines.append("")
+    return lines
+
+
+def _ours_only(m, map_name) -> list[str]:
+    lines = [f"### `{map_name}` (the paper prints no figures for its scenario 2)", "",
+             "| solver | 2-D distance (m) | cost weight (kg·m) | energy (J) | travel time (s) | "
+             "running time (s) | cost ÷ ACO |", "|---|---|---|---|---|---|---|"]
+    aco = m.get((map_name, "aco"), {})
+    for solver in _solvers(m, map_name):
+        o = m[(map_name, solver)]
+        lines.append(f"| {solver} | {_f(o.get('path_length_m'))} | {_f(o.get('cost'))} | "
+                     f"{_f(o.get('energy_J'))} | {_f(o.get('time_s'), 0)} | "
+                     f"{_f(o.get('compute_time_s'), 3)} | "
+                     f"{_ratio(o.get('cost'), aco.get('cost'))} |")
+    lines.append("")
+    return lines
+
+
+def _deviations(m, rows, tiles_of) -> list[str]:
+    s1 = {s: m[(TABLE_MAP, s)] for (mp, s) in m if mp == TABLE_MAP}
+
+    def get(solver, col):
+        return s1.get(solver, {}).get(col)
+
+    out = ["## Deviations and their causes", ""]
+    dists = [v["path_length_m"] for v in s1.values() if "path_length_m" in v]
+    costs = [v["cost"] for v in s1.values() if "cost" in v]
+    times = [v["time_s"] for v in s1.values() if "time_s" in v]
+    energies = [v["energy_J"] for v in s1.values() if "energy_J" in v]
+    if dists and costs:
+        out.append(
+            f"1. **Absolute sizes.** Paper: 2-D distance 49.42–51.43 m, cost weight "
+            f"315.36–384.32, travel time 1212–1683 s, energy 51.15–63.26 J. Here "
+            f"(`{TABLE_MAP}`, {int(tiles_of.get(TABLE_MAP, 0))} tiles): "
+            f"{min(dists):.2f}–{max(dists):.2f} m, {min(costs):.2f}–{max(costs):.2f} kg·m"
+            + (f", {min(times):.0f}–{max(times):.0f} s, {min(energies):.1f}–"
+               f"{max(energies):.1f} J" if times and energies else "")
+            + ". Cause: the paper prints neither its rooms, its tile size in simulation, the "
+            "block masses nor l1, l2 (ours: `robot.toml`), and labels the cost weight "
+            "Σ m·d (kg·m) \"Nm\"; its energy, 51–63 J over 1212–1683 s, is an average of "
+            "0.03–0.05 W, below any motor's idle draw, so it cannot be the battery energy our "
+            "power model integrates. Only ratios between methods are compared.")
+    z, sp, a = get("zigzag", "cost"), get("spiral", "cost"), get("aco", "cost")
+    zd, ad = get("zigzag", "path_length_m"), get("aco", "path_length_m")
+    if None not in (z, sp, a):
+        order = "spiral costs more than zigzag" if sp > z else "zigzag costs more than spiral"
+        out.append(
+            f"2. **Sweeps.** Paper: zigzag {_pct(382.26, 322.15)} and spiral "
+            f"{_pct(384.32, 322.15)} cost weight above ACO, spiral costing more than zigzag; "
+            f"paths within {_pct(51.43, 49.42)} of ACO's. Here: zigzag {_pct(z, a)}, spiral "
+            f"{_pct(sp, a)} ({order}); zigzag's path {_pct(zd, ad)} against ACO's. Both run "
+            f"with the paper's linking rule (next waypoint nearer than {SWEEP_THRESHOLD_CELLS} "
+            "grid cells when there is one; read as lattice cells, 5 × 0.297 m); "
+            "`benchmarks/results/paper/threshold.md` has them without it. Cause: the sweeps "
+            "ignore shape and heading, and on our lattice neighbouring tiles differ in shape "
+            "and heading far more often than a 2-D distance shows.")
+    rp, r, e = get("rl-ppo-pure", "cost"), get("rl-ppo", "cost"), get("exact", "cost")
+    line = (f"3. **RL against ACO.** Paper: RL {_pct(315.36, 322.15)} cost weight, "
+            f"{_pct(51.15, 53.59)} energy, {_pct(1212, 1244)} travel time against ACO (the "
+            "text's \"around 7 %\" is not in its Table 4). Here: ")
+    parts = []
+    if rp is not None and a is not None:
+        parts.append(f"rl-ppo-pure (the network as written, briefly trained) {_pct(rp, a)}")
+    if r is not None and a is not None:
+        parts.append(f"rl-ppo (shipped, with its cost prior) {_pct(r, a)}")
+    if e is not None and a is not None:
+        parts.append(f"the proven optimum (exact) {_pct(e, a)}")
+    out.append(line + ("; ".join(parts) or "not run") + ". Cause: our ACO is tuned and "
+               "polished to near-optimal tours on 46–56 tiles, so there is little left for "
+               "any method to gain over it; the RL training budget here is a few CPU minutes "
+               "to hours (`benchmarks/results/rl.md`).")
+    ns = [v.get("n") for v in s1.values() if v.get("n") is not None]
+    total = tiles_of.get(TABLE_MAP)
+    if ns and total:
+        toured = int(round(min(ns)))
+        out.append(
+            f"4. **Unreachable tiles.** The paper excludes waypoint 56 of scenario 1 and 46 of "
+            f"scenario 2 (corners the robot cannot reach). Here the tiles with no collision-"
+            f"free motion are excluded and reported by the planner: `{TABLE_MAP}` tours "
+            f"{toured} of its {int(total)} tiles"
+            + (f" ({int(total) - toured} excluded)" if toured < total else " (none excluded)")
+            + "; `scenario2` tours "
+            + (f"{int(round(m[('scenario2', 'aco')]['n']))} of {int(tiles_of.get('scenario2', 0))}"
+               if ("scenario2", "aco") in m and "n" in m[("scenario2", "aco")] else "—")
+            + ".")
+    out.append(
+        "5. **Energy model.** The `paper` profile prices the 16 of Table 1's 20 shape changes "
+        "that the paper prints inconsistently (the tables disagree on the blocks, B2 turns, "
+        "7π/4 beyond the servo limits, l2 on a single rotation) from the hinge model "
+        "(README, \"Energy model\"); `paper-as-printed` uses the tables literally, where "
+        "triangle ↔ parallelogram costs 0.")
+    out.append(
+        "6. **Running time.** Different machine (2 shared cores), different implementations "
+        "and time limits (the suite's per-stage limit; ortools runs to it). The paper's ACO "
+        "took 6.21 s; its sweeps 0.05–0.06 s.")
+    out.append(
+        "7. **Tilings.** The paper's backtracking tiler picks shapes arbitrarily; the suite "
+        "tiles each map once with `auto` (CP-SAT minimising shape and heading changes, tiling "
+        "seed 0), and every exact tiling of our rooms uses all five shapes.")
+    out.append("")
+    del rows
+    return out
+
+
+def replication_markdown(rows: Sequence[dict], *, header: Sequence[str] = (),
+                         tiles_of: dict[str, float] | None = None) -> str:
+    """The report (see the module docstring); ``tiles_of``: map -> tiles of its tiling."""
+    m = means(rows)
+    tiles_of = tiles_of or {}
+    lines = ["# Replication: the paper's Tables 3 and 4 beside ours", "", *header,
+             "Paper figures from Le et al., *Sensors* 2021 (Tables 3, 4; "
+             "`htetran_opt/model/paper_tables.py`). Ours: mean over the successful seeds of "
+             "`pareto.csv` in this folder.", ""]
+    lines += _table3(m, TABLE_MAP) + _table4(m, TABLE_MAP) + _ratios(m, TABLE_MAP)
+    if any(mp == "scenario2" for mp, _ in m):
+        lines += _ours_only(m, "scenario2")
+    lines += _deviations(m, rows, tiles_of)
+    return "\n".join(lines) + "\n"
+
+
+def tiles_per_map(maps: Sequence[str]) -> dict[str, float]:
+    """Free wedges / 4 of each built-in map (the tiles of an exact tiling)."""
+    from htetran_opt.maps.builtin import DEFAULT_MAPS, load_map
+    from htetran_opt.model.robot import load_robot
+
+    cell_size_m = load_robot().cell_size_m
+    return {name: float(load_map(name, cell_size_m).free.sum()) / 4 for name in maps
+            if name in DEFAULT_MAPS}
