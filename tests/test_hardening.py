@@ -150,15 +150,26 @@ def _snapshot(folder: Path) -> dict:
             for p in sorted(folder.rglob("*"))}
 
 
-@pytest.fixture
-def earlier_plan(tmp_path):
-    """An output folder holding a finished plan with a trajectory, and its snapshot."""
-    (tmp_path / "small.txt").write_text(SMALL_MAP)
-    out = tmp_path / "out"
-    rc, _, err = cli("plan", tmp_path / "small.txt", "--tiling", "backtrack", "--out", out,
+@pytest.fixture(scope="module")
+def _planned(tmp_path_factory):
+    base = tmp_path_factory.mktemp("earlier")
+    (base / "small.txt").write_text(SMALL_MAP)
+    rc, _, err = cli("plan", base / "small.txt", "--tiling", "backtrack", "--out", base / "out",
                      "--export", "csv", "--quiet")
     assert rc == 0, err
-    assert (out / "trajectory.csv").is_file()
+    assert (base / "out" / "trajectory.csv").is_file()
+    return base / "out"
+
+
+@pytest.fixture
+def earlier_plan(_planned, tmp_path):
+    """An output folder holding a finished plan with a trajectory, and its snapshot
+    (``small.txt``, the map it was planned from, lies in ``tmp_path``)."""
+    import shutil
+
+    (tmp_path / "small.txt").write_text(SMALL_MAP)
+    out = tmp_path / "out"
+    shutil.copytree(_planned, out)
     return out, _snapshot(out)
 
 
@@ -320,3 +331,21 @@ def test_replanning_removes_trajectory_files_the_new_plan_does_not_list(earlier_
     assert names == ["notes.txt", "plan.json", "plan.png", "trajectory.json"]
     listed = json.loads((out / "plan.json").read_text())["trajectory"]["export"]["files"]
     assert listed == ["trajectory.json"]
+
+
+# --- class 5: bounded memory -------------------------------------------------------------------
+
+def test_energy_integration_in_chunks_equals_all_at_once(monkeypatch):
+    import importlib
+
+    from trajectories import Limits, Loads, PowerModel, build_trajectory
+    from trajectories import energy as energy_of
+
+    wp = [[0, 0, 0, 0, 0, 0], [0.5, 0.3, 1.0, 0.8, 0.4, 0.0], [0.9, 0.3, 0.0, 0.0, 0.4, 0.0]]
+    traj = build_trajectory(wp, Limits.default())
+    whole = energy_of(traj, Loads.example(), PowerModel())
+    te = importlib.import_module("trajectories.energy")  # the package exports a function so named
+    monkeypatch.setattr(te, "_CHUNK", 7)  # many chunks, one ending inside every phase
+    chunked = energy_of(traj, Loads.example(), PowerModel())
+    assert chunked.energy_J == pytest.approx(whole.energy_J, rel=1e-12)
+    assert np.allclose(chunked.segment_energy_J, whole.segment_energy_J, rtol=1e-12)

@@ -216,6 +216,9 @@ def _integrate_phases(ph: np.ndarray, w: np.ndarray, kin: np.ndarray, n_ph: int)
     return integ.reshape(n_ph, 5, N_FEATURES)
 
 
+_CHUNK = 50_000  # samples evaluated at once by the energy integration
+
+
 def _energy_trajectory(
     traj: Trajectory, loads: Loads | Sequence[Loads], model: PowerModel, rate: float
 ) -> EnergyReport:
@@ -225,12 +228,13 @@ def _energy_trajectory(
     phases = traj.phases
     ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
     durations = np.array([p.duration for p in phases])
-    if t.size:
-        s = traj.evaluate(t)
+    # in chunks of samples: the kinematics of a whole long trajectory at once took ~2 kB a
+    # sample (13 GB for a slow 32-tile tour); the integrals are sums over samples
+    integ = np.zeros((len(phases), 5, N_FEATURES))
+    for lo in range(0, t.size, _CHUNK):
+        s = traj.evaluate(t[lo:lo + _CHUNK])
         kin = group_kinematics(s.qd, s.qdd)
-    else:
-        kin = np.zeros((0, 5, N_FEATURES))
-    integ = _integrate_phases(ph, w, kin, len(phases))
+        integ += _integrate_phases(ph[lo:lo + _CHUNK], w[lo:lo + _CHUNK], kin, len(phases))
     # the time a group moves comes from the phases themselves: a sampled indicator would miss
     # half a sample period at each end
     if len(phases):
