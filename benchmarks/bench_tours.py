@@ -1,0 +1,190 @@
+"""Tour quality and time of the default solver (``auto``) and the compiled ILS.
+
+Sections (``--parts``, comma-separated):
+
+* ``rooms``: region problems shaped like the project's (``htetran_opt.instances.random_tileset``
+  priced by the paper-profile energy model, closed tours): ``auto`` at its default budget and
+  the old default ``nearest+oropt`` against the optimum ``exact`` proves (``--exact-limit``).
+* ``exact``: ``exact`` alone on the structured energy-like ATSPs of ANCHORS.md
+  (``instances.structured_atsp``): time to prove optimality.
+* ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget) against LKH (runs=1,
+  size-chosen parameters, ``--lkh-limit`` s) and ``nearest+2opt+oropt``; gaps to the best tour
+  found by any of them.
+* ``tsplib``: ``ils`` alone and OR-Tools routing, each given ``--tsplib-limit`` s, on every
+  instance up to 1,002 nodes in ``--tsplib-dir`` (gaps to the proven optima in OPTIMA.txt).
+
+    python benchmarks/bench_tours.py --parts rooms,exact,large,tsplib \\
+        --tsplib-dir ../shared/tsplib --out benchmarks/results/tours.md
+
+Wall times on a shared 2-core machine vary by +-15 % or more under load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import solvers
+from htetran_opt.instances import random_tileset, structured_atsp
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.robot import load_robot
+from solvers import Problem, solve
+from solvers.tsplib import read_tsplib
+
+
+def room_problem(n: int, seed: int) -> Problem:
+    """A region problem of exactly n tiles as the pipeline prices it (straight-line travel)."""
+    robot = load_robot()
+    tiles = random_tileset(seed, n, robot.cell_size_m)
+    cost = EnergyModel.build(robot, "paper").matrix(tiles)
+    return Problem(cost, closed=True, features=tiles.features(), name=f"room{n}-s{seed}")
+
+
+def timed(problem, name, **kw):
+    t0 = time.perf_counter()
+    res = solve(problem, name, **kw)
+    return res, time.perf_counter() - t0
+
+
+def pct(cost, ref):
+    return f"{100 * (cost / ref - 1):+.3f} %"
+
+
+def part_rooms(sizes, seeds, exact_limit) -> list[str]:
+    out = ["## Rooms: default `auto` (10 s budget) vs the proven optimum", "",
+           "| instance | n | optimum (exact) | exact s | auto gap | auto s | auto steps | "
+           "nearest+oropt gap |", "|---|---|---|---|---|---|---|---|"]
+    for n in sizes:
+        for seed in seeds:
+            p = room_problem(n, seed)
+            ex, t_ex = timed(p, "exact", time_limit=exact_limit)
+            au, t_au = timed(p, "auto", seed=seed)
+            no, _ = timed(p, "nearest+oropt", seed=seed)
+            ref = ex.cost if ex.is_optimal else min(ex.cost, au.cost)
+            label = f"{ex.cost:.6g}" if ex.is_optimal else f"not proven ({ex.cost:.6g})"
+            steps = " -> ".join(f"{s['solver']} {s['status']}" for s in au.steps)
+            out.append(f"| {p.name} | {n} | {label} | {t_ex:.1f} | {pct(au.cost, ref)} | "
+                       f"{t_au:.1f} | {steps} | {pct(no.cost, ref)} |")
+            print(out[-1], file=sys.stderr, flush=True)
+    return out + [""]
+
+
+def part_exact(sizes, seeds, limit) -> list[str]:
+    out = ["## `exact` on structured energy-like ATSPs (ANCHORS.md instances)", "",
+           "| instance | n | status | time s | gap |", "|---|---|---|---|---|"]
+    for n in sizes:
+        for seed in seeds:
+            p = structured_atsp(n, seed)
+            r, t = timed(p, "exact", time_limit=limit)
+            gap = "" if r.gap is None else f"{100 * r.gap:.3f} %"
+            out.append(f"| {p.name}-s{seed} | {n} | {r.status.value} | {t:.1f} | {gap} |")
+            print(out[-1], file=sys.stderr, flush=True)
+    return out + [""]
+
+
+def part_large(sizes, seeds, lkh_limit) -> list[str]:
+    out = ["## Large tilesets: `auto` (10 s budget) vs LKH and nearest+2opt+oropt", "",
+           f"Gaps are to the best tour any of them found (LKH: runs=1, size-chosen parameters, "
+           f"{lkh_limit:g} s).", "",
+           "| instance | n | best | auto gap | auto s | LKH gap | LKH s | n+2opt+oropt gap | "
+           "its s |", "|---|---|---|---|---|---|---|---|---|"]
+    for n in sizes:
+        for seed in seeds:
+            p = room_problem(n, seed)
+            au, t_au = timed(p, "auto", seed=seed)
+            rows = {"auto": (au.cost, t_au)}
+            if solvers.SPECS["lkh"].installed:
+                try:
+                    lk, t_lk = timed(p, "lkh", runs=1, time_limit=lkh_limit, seed=seed)
+                    rows["lkh"] = (lk.cost, t_lk)
+                except solvers.SolverError as exc:
+                    print(f"lkh on {p.name}: {exc}", file=sys.stderr)
+            ls, t_ls = timed(p, "nearest+2opt+oropt", seed=seed)
+            rows["ls"] = (ls.cost, t_ls)
+            best = min(c for c, _ in rows.values())
+            cells = []
+            for key in ("auto", "lkh", "ls"):
+                c, t = rows.get(key, (None, None))
+                cells += ["n/a", "n/a"] if c is None else [pct(c, best), f"{t:.1f}"]
+            out.append(f"| {p.name} | {n} | {best:.6g} | " + " | ".join(cells) + " |")
+            print(out[-1], file=sys.stderr, flush=True)
+    return out + [""]
+
+
+def optima(folder: Path) -> dict[str, float]:
+    out = {}
+    for line in (folder / "OPTIMA.txt").read_text().splitlines():
+        parts = line.split("#")[0].split()
+        if len(parts) >= 5:
+            out[parts[0]] = float(parts[4])
+    return out
+
+
+def part_tsplib(folder: Path, limit: float, max_n: int) -> list[str]:
+    opt = optima(folder)
+    out = [f"## TSPLIB: `ils` alone vs OR-Tools routing, {limit:g} s each", "",
+           "| instance | type | n | optimum | ils gap | ils s | ortools gap | ortools s |",
+           "|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for name, best in opt.items():
+        files = [f for f in (folder / f"{name}.tsp", folder / f"{name}.atsp") if f.exists()]
+        if not files:
+            continue
+        inst = read_tsplib(files[0])
+        if inst.dimension > max_n:
+            continue
+        rows.append((inst.dimension, name, inst, best))
+    for n, name, inst, best in sorted(rows, key=lambda r: (r[0], r[1])):
+        p = inst.problem
+        il, t_il = timed(p, "ils", time_limit=limit, seed=0)
+        ot, t_ot = timed(p, "ortools", time_limit=limit, seed=0)
+        out.append(f"| {name} | {inst.type} | {n} | {best:.0f} | {pct(il.cost, best)} | "
+                   f"{t_il:.1f} | {pct(ot.cost, best)} | {t_ot:.1f} |")
+        print(out[-1], file=sys.stderr, flush=True)
+    return out + [""]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--parts", default="rooms,exact,large,tsplib")
+    ap.add_argument("--room-sizes", default="30,60,100")
+    ap.add_argument("--room-seeds", default="0,1,2")
+    ap.add_argument("--exact-limit", type=float, default=120.0)
+    ap.add_argument("--exact-sizes", default="100,150")
+    ap.add_argument("--large-sizes", default="1500,3000")
+    ap.add_argument("--large-seeds", default="0")
+    ap.add_argument("--lkh-limit", type=float, default=60.0)
+    ap.add_argument("--tsplib-dir", default="../shared/tsplib")
+    ap.add_argument("--tsplib-limit", type=float, default=10.0)
+    ap.add_argument("--tsplib-max-n", type=int, default=1002)
+    ap.add_argument("--out", default=None, help="write the Markdown here too")
+    args = ap.parse_args(argv)
+    ints = lambda s: [int(v) for v in s.split(",") if v]  # noqa: E731
+    parts = args.parts.split(",")
+    lines = ["# Tours: the default solver and the compiled ILS", "",
+             f"Command: `python benchmarks/bench_tours.py {' '.join(argv or sys.argv[1:])}`",
+             f"Machine: {platform.machine()}, {platform.python_version()}, numpy "
+             f"{np.__version__}; measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
+             ""]
+    if "rooms" in parts:
+        lines += part_rooms(ints(args.room_sizes), ints(args.room_seeds), args.exact_limit)
+    if "exact" in parts:
+        lines += part_exact(ints(args.exact_sizes), [0], args.exact_limit)
+    if "large" in parts:
+        lines += part_large(ints(args.large_sizes), ints(args.large_seeds), args.lkh_limit)
+    if "tsplib" in parts:
+        lines += part_tsplib(Path(args.tsplib_dir), args.tsplib_limit, args.tsplib_max_n)
+    text = "\n".join(lines)
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
