@@ -24,7 +24,7 @@ TABLE_MAP = "scenario1"
 
 _COLS = ("path_length_m", "cost", "compute_time_s", "energy_J", "energy_translation_J",
          "energy_transformation_J", "energy_orientation_J", "time_s", "n", "gap",
-         "cost_transformation")
+         "cost_transformation", "cost_orientation")
 
 
 def _num(v) -> float | None:
@@ -162,6 +162,19 @@ def _ours_only(m, map_name) -> list[str]:
     return lines
 
 
+def _share(rec) -> str:
+    """Transformation + orientation share of a solver's cost weight."""
+    if not rec or not rec.get("cost") or "cost_transformation" not in rec:
+        return "—"
+    share = (rec["cost_transformation"] + rec.get("cost_orientation", 0.0)) / rec["cost"]
+    return f"{100 * share:.1f} %"
+
+
+def _paper_share(method: str) -> str:
+    rec = TABLE4[method]
+    return f"{100 * (rec['transformation_J'] + rec['orientation_J']) / rec['energy_J']:.1f} %"
+
+
 def _deviations(m, rows, tiles_of) -> list[str]:
     s1 = {s: m[(TABLE_MAP, s)] for (mp, s) in m if mp == TABLE_MAP}
 
@@ -197,9 +210,11 @@ def _deviations(m, rows, tiles_of) -> list[str]:
             f"{_pct(sp, a)} ({order}); zigzag's path {_pct(zd, ad)} against ACO's. Both run "
             f"with the paper's linking rule (next waypoint nearer than {SWEEP_THRESHOLD_CELLS} "
             "grid cells when there is one; read as lattice cells, 5 × 0.297 m); "
-            "`benchmarks/results/paper/threshold.md` has them without it. Cause: the sweeps "
-            "ignore shape and heading, and on our lattice neighbouring tiles differ in shape "
-            "and heading far more often than a 2-D distance shows.")
+            "`benchmarks/results/paper/no-threshold/pareto.md` has them without it. Cause: "
+            "the sweeps order by position alone, ignoring shape and heading; shape changes "
+            f"and turns are {_share(s1.get('zigzag'))} of zigzag's cost weight here and "
+            f"{_share(s1.get('aco'))} of ACO's (the paper's Table 4 energy split: "
+            f"{_paper_share('zigzag')} and {_paper_share('ACO')}).")
     rp, r, e = get("rl-ppo-pure", "cost"), get("rl-ppo", "cost"), get("exact", "cost")
     line = (f"3. **RL against ACO.** Paper: RL {_pct(315.36, 322.15)} cost weight, "
             f"{_pct(51.15, 53.59)} energy, {_pct(1212, 1244)} travel time against ACO (the "
@@ -211,10 +226,13 @@ def _deviations(m, rows, tiles_of) -> list[str]:
         parts.append(f"rl-ppo (shipped, with its cost prior) {_pct(r, a)}")
     if e is not None and a is not None:
         parts.append(f"the proven optimum (exact) {_pct(e, a)}")
-    out.append(line + ("; ".join(parts) or "not run") + ". Cause: our ACO is tuned and "
-               "polished to near-optimal tours on 46–56 tiles, so there is little left for "
-               "any method to gain over it; the RL training budget here is a few CPU minutes "
-               "to hours (`benchmarks/results/rl.md`).")
+    cause = ""
+    if e is not None and a is not None:
+        cause = (f" Cause: here ACO is {_pct(a, e)} above the proven optimum, the most any "
+                 "method can gain over it on this room; ")
+    out.append(line + ("; ".join(parts) or "not run") + "." + (cause or " ")
+               + "the RL policies' training is in `benchmarks/results/rl.md` (rl-ppo-pure: "
+               "minutes of CPU; rl-ppo: under 1.5 h).")
     ns = [v.get("n") for v in s1.values() if v.get("n") is not None]
     total = tiles_of.get(TABLE_MAP)
     if ns and total:
