@@ -240,3 +240,15 @@ def test_huge_time_limit_does_not_overflow_ortools():
     p = energy_like(12, 1)
     r = solve(p, "ortools", time_limit=1e308, solution_limit=5)
     assert sorted(r.order) == list(range(12))
+
+
+@pytest.mark.skipif(not SPECS["lkh"].installed, reason="needs the optional package elkai")
+def test_lkh_parameters_by_size_and_huge_time_limit():
+    small = energy_like(20, 1)
+    r = solve(small, "lkh", runs=1, time_limit=1e308)
+    assert sorted(r.order) == list(range(20)) and "subgradient" not in r.message
+    rng = np.random.default_rng(0)
+    xy = rng.random((320, 2))
+    big = Problem(np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)))
+    r = solve(big, "lkh", runs=1, max_trials=3, time_limit=60)
+    assert "no subgradient ascent" in r.message and "MAX_TRIALS 3" in r.message
