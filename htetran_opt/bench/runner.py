@@ -246,9 +246,8 @@ def _effective(result) -> str:
     """The solver options in effect (defaults filled in), as JSON."""
     import json
 
-    from solvers.result import _jsonable
-
-    opts = {k: _jsonable(v) for k, v in result.options.items() if k not in ("seed", "time_limit")}
+    opts = {k: solvers.jsonable(v) for k, v in result.options.items()
+            if k not in ("seed", "time_limit")}
     return json.dumps(opts, sort_keys=True)
 
 

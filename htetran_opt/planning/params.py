@@ -87,11 +87,7 @@ def check_objective(value) -> str:
 def check_solver(name, options: Mapping[str, Any] | None = None) -> None:
     """The solver or chain ``name`` is registered and, when ``options`` are given, takes them
     (``solvers.check``); raises the solver package's error."""
-    check = getattr(solvers, "check", None)
-    if check is not None:
-        check(name, **dict(options or {}))
-    else:  # until the registry's public check lands: the name only
-        solvers.api.parse_chain(name)
+    solvers.check(name, **dict(options or {}))
 
 
 def _seconds(name: str, value, *, optional: bool) -> float | None:
