@@ -28,19 +28,29 @@ def test_plan_export_writes_and_round_trips(planned, robot, capsys):
     t = doc["trajectory"]
     assert doc["map"] == "scenario1" and t["mode"] == "sequential"
     assert t["export"] == {"rate_hz": 50.0,
-                           "files": ["trajectory.csv", "trajectory.json", "trajectory.bag"]}
-    assert (planned / "trajectory.bag").is_dir()
+                           "files": ["trajectory.csv", "trajectory.json", "trajectory_bag",
+                                     "mission.yaml"]}
+    assert (planned / "trajectory_bag").is_dir()
     assert t["translation_J"] + t["transformation_J"] + t["orientation_J"] == pytest.approx(
         t["energy_J"])
     assert t["cost_weight"]["total"] == pytest.approx(doc["cost"]["total"])
-    want = motion_from_doc(doc, robot).tours[0].trajectory.sample(50.0)
+    traj = motion_from_doc(doc, robot).tours[0].trajectory
+    want = traj.sample(50.0)
     assert want.duration >= t["time_s"] - 1e-9
-    for name in ("trajectory.csv", "trajectory.json", "trajectory.bag"):
+    from trajectories.export.rosbag import bag_samples
+
+    for name in ("trajectory.csv", "trajectory.json", "trajectory_bag"):
         got, frame = tj.read(planned / name)
+        if name == "trajectory_bag":  # the bag closes the grid at exactly the end
+            want = bag_samples(traj, 50.0)
+            assert want.duration == pytest.approx(t["time_s"], abs=1e-9)
         assert frame == "map"
         assert got.t == pytest.approx(want.t, abs=1e-9)
         for field in ("q", "qd", "qdd"):
-            assert np.abs(getattr(got, field) - getattr(want, field)).max() < 1e-9, (name, field)
+            diff = getattr(got, field) - getattr(want, field)
+            if field == "q" and name == "trajectory_bag":  # a quaternion holds no turn count
+                diff[:, 2] = tj.wrap_angle(diff[:, 2])
+            assert np.abs(diff).max() < 1e-9, (name, field)
     # the first and last samples rest on the first tile (closed tour)
     first = doc["tiles"][doc["order"][0]]["waypoint"]
     assert want.q[0, :2] == pytest.approx(first[:2]) and want.q[-1, :2] == pytest.approx(first[:2])
@@ -87,11 +97,11 @@ def test_rerun_replaces_an_existing_bag(tmp_path):
             "--rate", "10", "--out", str(tmp_path / "o"), "--quiet"]
     assert main(args) == 0
     assert main(args + ["--mode", "blended"]) == 0
-    s, _ = tj.read(tmp_path / "o" / "trajectory.bag")
+    s, _ = tj.read(tmp_path / "o" / "trajectory_bag")
     doc = json.loads((tmp_path / "o" / "plan.json").read_text())
-    assert s.duration == pytest.approx(doc["trajectory"]["time_s"], abs=0.1 + 1e-9)
+    assert s.duration == pytest.approx(doc["trajectory"]["time_s"], abs=1e-9)
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [
-        "plan.json", "plan.png", "trajectory.bag"]
+        "mission.yaml", "plan.json", "plan.png", "trajectory_bag"]
 
 
 @pytest.fixture

@@ -38,8 +38,10 @@ def free_mask(doc: dict) -> np.ndarray | None:
     return _free_mask_from_hex(rows, int(grid[0]), int(grid[1]), "plan.json")
 
 
-def occupancy(free: np.ndarray, cell_m: float, origin, sub: int = PIXELS_PER_CELL) -> GridMap:
-    """The occupancy grid of a free-wedge mask, ``sub`` pixels per cell side."""
+def occupancy(free: np.ndarray, cell_m: float, origin, sub: int = PIXELS_PER_CELL,
+              yaw: float = 0.0) -> GridMap:
+    """The occupancy grid of a free-wedge mask, ``sub`` pixels per cell side; ``yaw``: the
+    lattice's rotation in the map frame about ``origin``."""
     ny, nx, _ = free.shape
     c = (np.arange(sub) + 0.5) / sub - 0.5  # pixel centres relative to the cell centre
     dx, dy = np.meshgrid(c, c)  # (sub, sub): row = y
@@ -49,25 +51,32 @@ def occupancy(free: np.ndarray, cell_m: float, origin, sub: int = PIXELS_PER_CEL
     blocked = ~np.asarray(free, dtype=bool)  # (ny, nx, 4)
     occ = (blocked[:, :, None, None, :] & inside[None, None]).any(axis=-1)  # (ny, nx, sub, sub)
     cells = occ.transpose(0, 2, 1, 3).reshape(ny * sub, nx * sub).astype(np.int8) * 100
-    return GridMap(cells, cell_m / sub, (float(origin[0]), float(origin[1])))
+    return GridMap(cells, cell_m / sub, (float(origin[0]), float(origin[1])), float(yaw))
 
 
-def tile_triangles(doc: dict) -> np.ndarray:
-    """(n, 4, 3, 2) world vertices of every tile's blocks."""
+def tile_triangles(doc: dict, map_frame: bool = False) -> np.ndarray:
+    """(n, 4, 3, 2) vertices of every tile's blocks, in the lattice frame (``map_frame``: turned
+    into the map frame, :mod:`htetran_opt.files.frames`)."""
+    from htetran_opt.files.frames import frame_of_doc, points
     from htetran_opt.motion.footprint import wedge_vertices
 
     blocks = np.array([t["blocks"] for t in doc["tiles"]], dtype=np.int64).reshape(-1, 4, 3)
-    return wedge_vertices(blocks, float(doc["cell_size_m"]), doc["origin"])
+    tri = wedge_vertices(blocks, float(doc["cell_size_m"]), doc["origin"])
+    return points(tri, frame_of_doc(doc)) if map_frame else tri
 
 
 def scene(doc: dict, route_xy: np.ndarray | None = None, region_order=None) -> Scene:
     """The map (when the plan has its mask), every tile (filled, outlined, numbered in visiting
     order) and the route: ``route_xy`` (k, 2), the path driven (e.g. the trajectory's sampled
-    x, y), with direction arrows; ``region_order``: the tour whose stops are numbered."""
+    x, y), with direction arrows; ``region_order``: the tour whose stops are numbered. All in
+    the map frame (plan.json's waypoints are; the blocks and the grid are turned by the
+    lattice's yaw)."""
+    from htetran_opt.files.frames import frame_of_doc
+
     tiles = doc["tiles"]
     markers: list[Marker] = []
     if tiles and all("blocks" in t for t in tiles):
-        tri = tile_triangles(doc)
+        tri = tile_triangles(doc, map_frame=True)
         rgba = np.array([SHAPE_RGBA[t["morphology"]] for t in tiles])
         markers.append(Marker("tiles", 0, "triangles", tri.reshape(-1, 2),
                               colours=np.repeat(rgba, 12, axis=0)))
@@ -89,7 +98,8 @@ def scene(doc: dict, route_xy: np.ndarray | None = None, region_order=None) -> S
             markers.append(Marker("route_arrows", 0, "arrows", arrows, (0.9, 0.1, 0.1, 1.0),
                                   width=0.012, z=0.02))
     free = free_mask(doc)
-    grid = None if free is None else occupancy(free, float(doc["cell_size_m"]), doc["origin"])
+    grid = None if free is None else occupancy(free, float(doc["cell_size_m"]), doc["origin"],
+                                               yaw=frame_of_doc(doc)[1])
     return Scene(grid, tuple(markers))
 
 

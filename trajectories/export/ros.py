@@ -112,11 +112,13 @@ class RosConfig:
 class GridMap:
     """An occupancy grid: ``cells`` (height, width) int8 in -1 (unknown), 0..100 (occupied
     percent), row 0 at the bottom; ``resolution`` [m/cell]; ``origin`` (x, y) [m] of the
-    lower-left corner of cell (0, 0) in the map frame."""
+    lower-left corner of cell (0, 0) in the map frame; ``yaw`` [rad]: the grid's rotation about
+    that corner."""
 
     cells: np.ndarray
     resolution: float
     origin: tuple[float, float]
+    yaw: float = 0.0
 
     def __post_init__(self) -> None:
         c = np.asarray(self.cells)

@@ -130,7 +130,7 @@ class Builder:
         h, w = cells.shape
         info = T["nav_msgs/msg/MapMetaData"](
             map_load_time=self.stamp(start_ns), resolution=float(g.resolution), width=w,
-            height=h, origin=self.pose(g.origin[0], g.origin[1]))
+            height=h, origin=self.pose(g.origin[0], g.origin[1], g.yaw))
         return T[self.T_GRID](header=self.header(start_ns), info=info,
                               data=np.ascontiguousarray(cells).reshape(-1))
 
