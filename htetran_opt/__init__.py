@@ -4,8 +4,8 @@ The public API: read a map, tile it, price moves, order the tiles, plan a trajec
 
 >>> import htetran_opt as ht
 >>> p = ht.plan("scenario1", solver="nearest+oropt")   # default robot, default parameters
->>> len(p.order)
-56
+>>> sorted(p.order) == list(range(len(p.tiles)))     # every tile once
+True
 >>> robot = ht.load_robot()
 >>> ws = ht.load_map("scenario1", robot.cell_size_m)
 >>> ht.plan(ws, robot, ht.PlanParams(tiling="cpsat")).params.tiling

@@ -34,8 +34,7 @@ def solver_record(a: solvers.Availability) -> dict:
 
 
 def _json_value(value):
-    to_json = getattr(solvers, "jsonable", None)
-    value = to_json(value) if to_json is not None else value
+    value = solvers.jsonable(value)
     try:
         json.dumps(value)
     except TypeError:

@@ -212,8 +212,7 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
     log.info("tiling (%s): %d tiles, %d free wedges uncovered, %.2f s", tiling.method,
              len(tiles), len(tiling.uncovered), timings["tiling"])
     model = EnergyModel.build(robot, profile)
-    chain = solvers.parse_chain(solver) if hasattr(solvers, "parse_chain") else \
-        solvers.api.parse_chain(solver)
+    chain = solvers.parse_chain(solver)
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
                            f"{DENSE_MAX_TILES} tiles")
