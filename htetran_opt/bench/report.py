@@ -201,11 +201,47 @@ def _tsp_table(maps, recs) -> list[str]:
 # --------------------------------------------------------------------------- plot
 
 
+#: One marker per solver (with its colour), so that solvers stay apart in print and in grey.
+MARKERS = ("o", "s", "D", "^", "v", "P", "X", "*", "p", "h", "<", ">")
+
+
+def overlap_offsets(points, radius_pt: float = 6.0, rel: float = 0.015) -> list[tuple]:
+    """Display offsets [points] that set apart markers drawn (nearly) on top of each other:
+    points within ``rel`` of the spread of all points on both axes form a group, and a group
+    of g > 1 is laid on a ring of ``radius_pt`` (one point per angle 2 pi i / g); others stay.
+    The data stay true (the offset is only in the drawing; the legend says so)."""
+    import math
+
+    pts = list(points)
+    if not pts:
+        return []
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    sx = (max(xs) - min(xs)) or abs(xs[0]) or 1.0
+    sy = (max(ys) - min(ys)) or abs(ys[0]) or 1.0
+    group = list(range(len(pts)))
+    for i in range(len(pts)):
+        for j in range(i):
+            if abs(xs[i] - xs[j]) <= rel * sx and abs(ys[i] - ys[j]) <= rel * sy:
+                group[i] = group[j]
+                break
+    out = []
+    for i, g in enumerate(group):
+        members = [k for k, h in enumerate(group) if h == g]
+        if len(members) == 1:
+            out.append((0.0, 0.0))
+            continue
+        a = 2 * math.pi * members.index(i) / len(members) + math.pi / 2
+        out.append((radius_pt * math.cos(a), radius_pt * math.sin(a)))
+    return out
+
+
 def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     """Energy against time per map (cost against compute time where those are missing):
     every run a small point, each solver's mean a marker, the (x, y) Pareto front of the
     solver means dashed. Top row: all solvers; bottom row: a zoom on the means near the
-    front (within 12 % of the best on both axes), labels set out at the right."""
+    front (within 12 % of the best on both axes), labels set out at the right. Each solver has
+    its own colour and marker; means that coincide (e.g. several solvers reaching the same
+    optimum) are drawn on a small ring around their common point (:func:`overlap_offsets`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -218,6 +254,8 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     solver_names = list(dict.fromkeys(r["solver"] for r in rows))
     cmap = plt.get_cmap("tab10" if len(solver_names) <= 10 else "tab20")
     colour = {s: cmap(i % cmap.N) for i, s in enumerate(solver_names)}
+    marker = {s: MARKERS[i % len(MARKERS)] for i, s in enumerate(solver_names)}
+    from matplotlib.transforms import offset_copy
     for k, m in enumerate(maps):
         top, zoom = axes[0, k], axes[1, k]
         mine = [r for r in ok if r["map"] == m]
@@ -247,9 +285,12 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
                 if s not in names:
                     continue
                 ax.scatter(*zip(*pts, strict=True), s=12, color=colour[s], alpha=0.35, lw=0)
-            for x, y, s in subset:
-                ax.scatter([x], [y], s=44, color=colour[s], edgecolors="black", lw=0.6,
-                           zorder=3, label=s if ax is top else None)
+            for (x, y, s), (ox, oy) in zip(subset, overlap_offsets(
+                    [(x, y) for x, y, _ in subset]), strict=True):
+                shift = offset_copy(ax.transData, fig=fig, x=ox, y=oy, units="points")
+                ax.scatter([x], [y], s=44, color=colour[s], marker=marker[s],
+                           edgecolors="black", lw=0.6, zorder=3, transform=shift,
+                           label=s if ax is top else None)
             if front:
                 fx, fy = zip(*front, strict=True)
                 ax.step(fx, fy, where="post", color="black", lw=1.0, ls="--", zorder=2,
@@ -272,15 +313,22 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
             zoom.set_ylim(y0 - 0.1 * dy, y1 + 0.1 * dy)
             order = sorted(near, key=lambda t: t[1])
             for i, (x, y, s) in enumerate(order):
-                ty = y0 + (i + 0.5) / len(order) * (y1 - y0 + 1e-12) if len(order) > 1 else y
+                # spread over the zoom's height, also when the means share one y
+                lo, hi = zoom.get_ylim()
+                ty = lo + (i + 0.5) / len(order) * (hi - lo) if len(order) > 1 else y
                 zoom.annotate(s, (x, y), xytext=(x1 + 0.15 * dx, ty), fontsize=7,
                               va="center", arrowprops={"arrowstyle": "-", "lw": 0.5,
                                                        "color": "0.4"})
         top.set_title(m, fontsize=9)
         zoom.set_title(f"{m}: near the front", fontsize=8)
-    handles, labels = axes[0, 0].get_legend_handles_labels()
+    seen: dict[str, object] = {}
+    for ax in axes[0]:  # every solver once, whichever map it ran on
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(lab, h)
+    labels, handles = list(seen), list(seen.values())
     if handles:
-        fig.legend(handles, labels, loc="lower center", ncol=min(5, len(labels)), fontsize=7,
+        fig.legend(handles, labels, loc="lower center", ncol=min(2 * cols + 1, len(labels)),
+                   fontsize=7,
                    frameon=False)
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     fig.savefig(path, dpi=dpi)
