@@ -74,7 +74,7 @@ def tiling_capped(tiling, wall_s: float, time_limit: float) -> bool:
 
 
 def png_bytes(plan, dpi: int) -> bytes:
-    """render_plan's figure at about ``dpi`` (it draws at 120 dpi; scaled down here)."""
+    """render_plan's figure at ``dpi`` (laid out for that dpi: labels stay legible)."""
     import tempfile
 
     from PIL import Image
@@ -83,13 +83,9 @@ def png_bytes(plan, dpi: int) -> bytes:
 
     with tempfile.TemporaryDirectory() as tmp:
         p = Path(tmp) / "plan.png"
-        render_plan(plan, p)
+        render_plan(plan, p, dpi=dpi)
         img = Image.open(p)
         img.load()
-    if dpi < 120:
-        w, h = img.size
-        img = img.resize((max(1, round(w * dpi / 120)), max(1, round(h * dpi / 120))),
-                         Image.LANCZOS)
     img = img.convert("RGB").quantize(colors=128, method=Image.Quantize.FASTOCTREE)
     buf = io.BytesIO()
     img.save(buf, format="PNG", optimize=True)

@@ -33,8 +33,9 @@ def ensure_dir(out_dir: str | Path) -> Path:
 
 
 #: names of the trajectory files a plan writes (``trajectory.<ext>``,
-#: ``trajectory_region<R>.<ext>``): stale once another plan replaces plan.json
-_TRAJECTORY_NAME = re.compile(r"trajectory(_region\d+)?\.(csv|json|bag)")
+#: ``trajectory_region<R>.<ext>``, bag folders ``trajectory_bag``, the ``mission.yaml``; and
+#: the ``.bag`` folders of earlier versions): stale once another plan replaces plan.json
+_TRAJECTORY_NAME = re.compile(r"trajectory(_region\d+)?(\.csv|\.json|_bag|\.bag)|mission\.yaml")
 
 
 def stale_outputs(out_dir: str | Path, keep) -> list[str]:
