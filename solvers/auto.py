@@ -110,7 +110,9 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
         cf = closed_form(problem)
         method = "1tree" if cf.symmetric else "assignment"
         left = deadline - t0
-        if left > 0.05:
+        # the assignment bound cannot be stopped: run it only when its O(m^3) time fits
+        need = 0.05 if method == "1tree" else 0.05 + 1e-10 * cf.m ** 3
+        if left > need:
             from .bounds import assignment_bound, one_tree_bound
 
             if method == "1tree":
