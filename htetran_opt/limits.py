@@ -44,3 +44,21 @@ def seed32(seed: int) -> int:
 
     raw = seed.to_bytes((seed.bit_length() + 8) // 8 + 1, "little", signed=True)
     return int.from_bytes(hashlib.blake2b(raw, digest_size=4).digest(), "little") & 0x7FFFFFFF
+
+
+#: the slowest --speed (a fraction of the time-optimal speed): slower profiles stretch every
+#: phase past what the jerk-limited planner can represent (ruckig fails below ~1e-4)
+MIN_SPEED = 0.01
+#: the longest time limit a solver or tiler accepts [s] (about 11.6 days); larger values
+#: overflow the back-ends' millisecond clocks
+MAX_TIME_LIMIT_S = 1e6
+
+
+def check_trajectory_samples(motion, rate_hz: float) -> None:
+    """Refuse to sample any region tour of ``motion`` into more than
+    :data:`MAX_TRAJECTORY_SAMPLES` samples at ``rate_hz``, before any file is written."""
+    for tour in motion.tours:
+        duration = float(tour.trajectory.duration)
+        check_size(f"the trajectory of region {tour.region} ({duration:,.0f} s at "
+                   f"{rate_hz:g} Hz)", duration * rate_hz, MAX_TRAJECTORY_SAMPLES,
+                   unit="samples")

@@ -130,7 +130,7 @@ def inputs(tmp_path, planned):
     (["plan", "MAP", "--export", "csv", "--rate", "0"], "--rate must be a sample rate > 0"),
     (["plan", "MAP", "--export", "csv", "--rate", "-5"], "--rate must be a sample rate > 0"),
     (["plan", "MAP", "--export", "csv,xml"], "unknown format 'xml'"),
-    (["plan", "MAP", "--speed", "0"], "--speed must be in (0, 1]"),
+    (["plan", "MAP", "--speed", "0"], "in [0.01, 1]"),
     (["plan", "MAP", "--robot", "D/zero.toml"], "planar_v_mps must be > 0"),
     (["export", "D/plan.json", "--rate", "0"], "--rate must be a sample rate > 0"),
     (["export", "D/plan.json", "--format", "png"], "unknown format 'png'"),

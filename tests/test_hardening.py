@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from conftest import write_pgm, write_ros_yaml
 
-from htetran_opt.errors import HtetranError, MapError
+from htetran_opt.errors import HtetranError, MapError, RobotConfigError
 from htetran_opt.maps.ros import read_ros_map
 
 CELL = 0.3
@@ -349,3 +349,55 @@ def test_energy_integration_in_chunks_equals_all_at_once(monkeypatch):
     chunked = energy_of(traj, Loads.example(), PowerModel())
     assert chunked.energy_J == pytest.approx(whole.energy_J, rel=1e-12)
     assert np.allclose(chunked.segment_energy_J, whole.segment_energy_J, rtol=1e-12)
+
+
+@pytest.mark.parametrize("table, key", [
+    ("[limits]\nplanar_a_mps2 = 1e-12\n", "planar_a_mps2"),
+    ("[limits]\nhinge_j_radps3 = 1e300\n", "hinge_j_radps3"),
+    ("[geometry]\nleg_m = 1e200\n", "leg_m"),
+    ("[mass]\nblocks_kg = [0.8, 1e9, 0.8, 0.8]\n", "blocks_kg"),
+])
+def test_robot_values_outside_their_range_are_refused(tmp_path, table, key):
+    from htetran_opt.model.robot import load_robot
+
+    (tmp_path / "r.toml").write_text(table)
+    with pytest.raises(RobotConfigError, match=rf"r.toml: {key} = .* outside the supported"):
+        load_robot(tmp_path / "r.toml")
+
+
+def test_trajectory_samples_are_bounded_before_writing(tmp_path):
+    (tmp_path / "small.txt").write_text(SMALL_MAP)
+    rc, _, err = cli("plan", tmp_path / "small.txt", "--tiling", "backtrack", "--export", "csv",
+                     "--rate", "1e9", "--out", tmp_path / "out", "--quiet")
+    assert_one_line_error(rc, err, "samples", "above the limit of 5,000,000 samples")
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+# --- class 12: extreme values ------------------------------------------------------------------
+
+@pytest.mark.parametrize("flag, value, needle", [
+    ("--speed", "1e-9", "[0.01, 1]"),
+    ("--time-limit", "1e308", "above the limit of 1e+06 s"),
+])
+def test_extreme_plan_values_are_one_line(tmp_path, flag, value, needle):
+    (tmp_path / "small.txt").write_text(SMALL_MAP)
+    rc, _, err = cli("plan", tmp_path / "small.txt", flag, value, "--out", tmp_path / "out")
+    assert_one_line_error(rc, err, flag, needle)
+
+
+# --- class 6: files that are not UTF-8 ---------------------------------------------------------
+
+def test_non_utf8_robot_file(tmp_path):
+    from htetran_opt.model.robot import load_robot
+
+    (tmp_path / "r.toml").write_bytes(b"[geometry]\n# caf\xe9\nleg_m = 0.21\n")
+    with pytest.raises(RobotConfigError, match=r"r.toml: not UTF-8 text \(byte 0xe9"):
+        load_robot(tmp_path / "r.toml")
+
+
+def test_non_utf8_ros_yaml(tmp_path):
+    write_pgm(tmp_path / "m.pgm", np.full((12, 12), 254))
+    write_ros_yaml(tmp_path / "m.yaml", "m.pgm")
+    (tmp_path / "m.yaml").write_bytes((tmp_path / "m.yaml").read_bytes() + b"# \xff\xfe\n")
+    with pytest.raises(MapError, match=r"m.yaml: not UTF-8 text \(byte 0xff"):
+        read_ros_map(tmp_path / "m.yaml", CELL)

@@ -15,6 +15,7 @@ from pathlib import Path
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import write_all
 from htetran_opt.files.trajectory_files import export_writers
+from htetran_opt.limits import MIN_SPEED
 from htetran_opt.planning.params import EXPORT_FORMATS, MOTION_MODES
 
 FORMATS = EXPORT_FORMATS
@@ -60,8 +61,8 @@ def check_motion_args(args) -> None:
     rate, speed = args.rate, args.speed
     if not (math.isfinite(rate) and rate > 0):
         raise HtetranError(f"--rate must be a sample rate > 0 Hz, got {rate:g}")
-    if not (math.isfinite(speed) and 0 < speed <= 1):
-        raise HtetranError(f"--speed must be in (0, 1], got {speed:g}")
+    if not (math.isfinite(speed) and MIN_SPEED <= speed <= 1):
+        raise HtetranError(f"--speed must be in [{MIN_SPEED:g}, 1], got {speed:g}")
 
 
 def summary_lines(traj: dict) -> list[str]:

@@ -8,11 +8,13 @@ region tour, ``trajectory_region<R>.<ext>`` for the others).
 from __future__ import annotations
 
 import trajectories as tj
+from htetran_opt.limits import check_trajectory_samples
 from htetran_opt.motion.assemble import export_names
 
 
 def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
     """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
+    check_trajectory_samples(motion, rate_hz)  # before anything is sampled or written
     cache: dict[int, object] = {}
 
     def samples(i: int):

@@ -30,6 +30,18 @@ _SECTIONS = {
 }
 #: [power] keys that are fractions in (0, 1]; the others of [power] (but gravity) may be 0.
 _EFFICIENCIES = ("drive_efficiency", "servo_efficiency")
+#: the supported range of each number (inclusive): values outside would make trajectories of
+#: unbounded length or sample count (a limit of 1e-12), or a lattice of absurd size
+_RANGES = {
+    "leg_m": (0.01, 10.0), "blocks_kg": (1e-3, 1e3), "l1_m": (0.0, 10.0), "l2_m": (0.0, 10.0),
+    "planar_v_mps": (0.01, 100.0), "planar_a_mps2": (0.01, 1e3), "planar_j_mps3": (0.01, 1e5),
+    "heading_w_radps": (0.01, 100.0), "heading_a_radps2": (0.01, 1e3),
+    "heading_j_radps3": (0.01, 1e5), "hinge_w_radps": (0.01, 100.0),
+    "hinge_a_radps2": (0.01, 1e3), "hinge_j_radps3": (0.01, 1e5),
+    "rolling_mu": (0.0, 10.0), "gravity_mps2": (0.1, 100.0), "idle_W": (0.0, 1e4),
+    "copper_loss_W_per_N2": (0.0, 1e3), "turn_mu": (0.0, 10.0), "servo_friction_mu": (0.0, 10.0),
+    "servo_copper_W_per_Nm2": (0.0, 1e3), "servo_hold_W": (0.0, 1e4),
+}
 
 
 @dataclass(frozen=True)
@@ -82,9 +94,14 @@ def _read_toml(path: Path | None) -> tuple[dict, str]:
         where = "built-in robot.toml"
     else:
         try:
-            text = Path(path).read_text()
+            data = Path(path).read_bytes()
         except OSError as exc:
             raise RobotConfigError(f"{path}: cannot read robot file ({exc.strerror})") from None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise RobotConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at "
+                                   f"offset {exc.start})") from None
         where = str(path)
     try:
         return tomllib.loads(text), where
@@ -126,6 +143,11 @@ def _check(where: str, raw: dict) -> dict:
             out[key] = _number(where, f"power.{key}", value, positive=False)
         else:
             out[key] = _number(where, key, value)
+    for key, (lo, hi) in _RANGES.items():
+        for v in (out[key] if key == "blocks_kg" else (out.get(key),)):
+            if v is not None and not lo <= v <= hi:
+                raise RobotConfigError(f"{where}: {key} = {v:g} is outside the supported "
+                                       f"range [{lo:g}, {hi:g}]")
     return out
 
 

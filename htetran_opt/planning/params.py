@@ -24,6 +24,7 @@ from typing import Any
 
 import solvers
 from htetran_opt.errors import HtetranError
+from htetran_opt.limits import MAX_TIME_LIMIT_S, MIN_SPEED
 from htetran_opt.model.morphology import PROFILES
 from htetran_opt.tiling import METHODS as TILING_METHODS
 from trajectories import FORMATS as EXPORT_FORMATS
@@ -97,6 +98,8 @@ def _seconds(name: str, value, *, optional: bool) -> float | None:
             math.isfinite(value) and value > 0):
         what = "a positive number of seconds" + (" or none" if optional else "")
         raise ParamsError(name, f"expected {what}, got {value!r}")
+    if value > MAX_TIME_LIMIT_S:
+        raise ParamsError(name, f"{value:g} s is above the limit of {MAX_TIME_LIMIT_S:g} s")
     return float(value)
 
 
@@ -158,8 +161,8 @@ class PlanParams:
         _flag("pose_choice", self.pose_choice)
         s = self.speed
         if isinstance(s, bool) or not isinstance(s, int | float) or not (
-                math.isfinite(s) and 0 < s <= 1):
-            raise ParamsError("speed", f"expected a number in (0, 1], got {s!r}")
+                math.isfinite(s) and MIN_SPEED <= s <= 1):
+            raise ParamsError("speed", f"expected a number in [{MIN_SPEED:g}, 1], got {s!r}")
         set_("speed", float(s))
 
     @property
