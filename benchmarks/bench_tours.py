@@ -10,10 +10,12 @@ Sections (``--parts``, comma-separated):
 * ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget) against LKH (runs=1,
   size-chosen parameters, ``--lkh-limit`` s) and ``nearest+2opt+oropt``; gaps to the best tour
   found by any of them.
+* ``sparse``: 10,000-tile tilesets as sparse problems (16 candidates): ``auto`` (which runs
+  ``ils`` on sparse problems) at two budgets against ``nearest+2opt+oropt``.
 * ``tsplib``: ``ils`` alone and OR-Tools routing, each given ``--tsplib-limit`` s, on every
   instance up to 1,002 nodes in ``--tsplib-dir`` (gaps to the proven optima in OPTIMA.txt).
 
-    python benchmarks/bench_tours.py --parts rooms,exact,large,tsplib \\
+    python benchmarks/bench_tours.py --parts rooms,exact,large,sparse,tsplib \\
         --tsplib-dir ../shared/tsplib --out benchmarks/results/tours.md
 
 Wall times on a shared 2-core machine vary by +-15 % or more under load.
@@ -116,6 +118,46 @@ def part_large(sizes, seeds, lkh_limit) -> list[str]:
     return out + [""]
 
 
+def sparse_room(n: int, seed: int, k: int = 16) -> solvers.SparseProblem:
+    """A tileset of n tiles as a sparse problem: the k nearest tiles are each tile's
+    candidates, every arc priced by the energy model on demand (as the pipeline's sparse
+    regions, with straight-line travel)."""
+    from scipy.spatial import cKDTree
+
+    robot = load_robot()
+    tiles = random_tileset(seed, n, robot.cell_size_m)
+    model = EnergyModel.build(robot, "paper")
+
+    def pair_cost(src, dst):
+        return model.terms(tiles, src, dst).sum(axis=0)
+
+    _, nb = cKDTree(tiles.xy).query(tiles.xy, k=k + 1)
+    nb = nb[:, 1:]
+    nc = pair_cost(np.repeat(np.arange(len(tiles)), k), nb.ravel()).reshape(nb.shape)
+    return solvers.SparseProblem(nb, nc, pair_cost, closed=True, features=tiles.features(),
+                                 name=f"sparse{n}-s{seed}")
+
+
+def part_sparse(sizes, seeds, limits) -> list[str]:
+    out = ["## Sparse tilesets (k = 16 candidates): `auto` (= `ils` there) by budget", "",
+           "No reference optimum at this size: gaps are to the best tour in the row.", "",
+           "| instance | n | nearest+2opt+oropt gap | its s | "
+           + " | ".join(f"auto {t:g} s gap | s" for t in limits) + " |",
+           "|---|---|---|---|" + "---|---|" * len(limits)]
+    for n in sizes:
+        for seed in seeds:
+            p = sparse_room(n, seed)
+            base, t_b = timed(p, "nearest+2opt+oropt", seed=seed)
+            runs = [timed(p, "auto", seed=seed, time_limit=t) for t in limits]
+            best = min([base.cost] + [r.cost for r, _ in runs])
+            cells = [pct(base.cost, best), f"{t_b:.1f}"]
+            for r, t in runs:
+                cells += [pct(r.cost, best), f"{t:.1f}"]
+            out.append(f"| {p.name} | {n} | " + " | ".join(cells) + " |")
+            print(out[-1], file=sys.stderr, flush=True)
+    return out + [""]
+
+
 def optima(folder: Path) -> dict[str, float]:
     out = {}
     for line in (folder / "OPTIMA.txt").read_text().splitlines():
@@ -151,7 +193,7 @@ def part_tsplib(folder: Path, limit: float, max_n: int) -> list[str]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--parts", default="rooms,exact,large,tsplib")
+    ap.add_argument("--parts", default="rooms,exact,large,sparse,tsplib")
     ap.add_argument("--room-sizes", default="30,60,100")
     ap.add_argument("--room-seeds", default="0,1,2")
     ap.add_argument("--exact-limit", type=float, default=120.0)
@@ -159,6 +201,8 @@ def main(argv=None) -> int:
     ap.add_argument("--large-sizes", default="1500,3000")
     ap.add_argument("--large-seeds", default="0")
     ap.add_argument("--lkh-limit", type=float, default=60.0)
+    ap.add_argument("--sparse-sizes", default="10000")
+    ap.add_argument("--sparse-limits", default="10,60")
     ap.add_argument("--tsplib-dir", default="../shared/tsplib")
     ap.add_argument("--tsplib-limit", type=float, default=10.0)
     ap.add_argument("--tsplib-max-n", type=int, default=1002)
@@ -177,6 +221,9 @@ def main(argv=None) -> int:
         lines += part_exact(ints(args.exact_sizes), [0], args.exact_limit)
     if "large" in parts:
         lines += part_large(ints(args.large_sizes), ints(args.large_seeds), args.lkh_limit)
+    if "sparse" in parts:
+        lines += part_sparse(ints(args.sparse_sizes), [0], [float(v) for v in
+                                                          args.sparse_limits.split(",")])
     if "tsplib" in parts:
         lines += part_tsplib(Path(args.tsplib_dir), args.tsplib_limit, args.tsplib_max_n)
     text = "\n".join(lines)

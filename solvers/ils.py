@@ -230,8 +230,8 @@ def ils_sparse(problem: SparseProblem, *, init=None, time_limit=None,
     if init is None:
         from .sparse_construct import nearest
 
-        init = nearest(problem, rng=rng).order
-        note = "started from sparse 'nearest'; "
+        init = nearest(problem, rng=rng, starts=1).order  # one walk: the search does the rest
+        note = "started from sparse 'nearest' (one start); "
     cf = sparse_closed_form(problem)
     m = cf.m
     tour = cf.encode(init).astype(np.int64)
