@@ -74,20 +74,44 @@ class MovePricing:
         e = c[0] * d + c[1] * 0.5 * w * w + c[2] * a2 + c[4] * np.where(d > 0.0, t, 0.0)
         return t, e
 
+    def passing(self, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Time and energy of driving ``length`` [m] at full speed without stopping: the part
+        of a long straight run (``trajectories.runs``) that passes a tile."""
+        d = np.abs(np.asarray(length, dtype=float))
+        v = self.limits.planar.velocity
+        c = self.coef[0, 0, 0]
+        return d / v, c[0] * d + c[4] * d / v
+
     def direct(self, tiles, src, dst, length=None) -> tuple[np.ndarray, np.ndarray]:
         """Time [s] and motion energy [J] of the direct sequential moves ``src[i] -> dst[i]``
         between tiles (``Tiles``); ``length`` [m] the distance driven (default: straight
         between the waypoints)."""
         src, dst = np.asarray(src), np.asarray(dst)
         if length is None:
-            length = np.linalg.norm(tiles.xy[dst] - tiles.xy[src], axis=-1)
-        ms, md = tiles.morph[src], tiles.morph[dst]
-        t_turn, e_turn = self.turn(tiles.heading[dst] - tiles.heading[src], md)
+            x, y = tiles.xy[:, 0], tiles.xy[:, 1]
+            length = np.hypot(np.take(x, dst) - np.take(x, src),
+                              np.take(y, dst) - np.take(y, src))
+        ms, md = np.take(tiles.morph, src), np.take(tiles.morph, dst)
+        pair = ms * _N + md
+        turn = np.abs((np.take(tiles.heading, dst) - np.take(tiles.heading, src) + np.pi)
+                      % (2 * np.pi) - np.pi)
+        quarters = np.rint(turn * (2 / np.pi)).astype(np.int64)
         t_drive, e_drive = self.drive(length)
-        t = self.shape_time[ms, md] + t_turn + t_drive
-        e = self.shape_energy[ms, md] + e_turn + e_drive
+        t = np.take(self.shape_time, pair) + t_drive
+        e = np.take(self.shape_energy, pair) + e_drive
+        if np.abs(turn - quarters * (np.pi / 2)).max(initial=0.0) <= 1e-9:
+            qt, qe = _quarter_turns(self)  # tiles' headings are quarter turns: look-ups
+            t += np.take(qt, quarters)
+            e += np.take(qe, md * 3 + quarters)
+        else:
+            t_turn, e_turn = self.turn(turn, md)
+            t += t_turn
+            e += e_turn
         same = src == dst
-        return np.where(same, 0.0, t), np.where(same, 0.0, e)
+        if same.any():
+            t[same] = 0.0
+            e[same] = 0.0
+        return t, e
 
     def matrices(self, tiles, factor: np.ndarray | None = None, chunk: int = 512
                  ) -> tuple[np.ndarray, np.ndarray]:
@@ -112,6 +136,17 @@ class MovePricing:
         """Closed-form time and motion energy of trajectory segments (see
         :func:`trajectories.closed_form.segment_cost`)."""
         return segment_cost(q_start, q_goal, self.limits, coefficients, mode)
+
+
+@cache
+def _quarter_turns(pricing: MovePricing) -> tuple[np.ndarray, np.ndarray]:
+    """Time (3,) and energy (5, 3) of turns by 0, 1 and 2 quarters in each destination shape."""
+    ang = np.array([0.0, np.pi / 2, np.pi])
+    t = np.empty(3)
+    e = np.empty((_N, 3))
+    for m in range(_N):
+        t, e[m] = pricing.turn(ang, np.full(3, m))
+    return t, e
 
 
 @cache

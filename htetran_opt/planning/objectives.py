@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 import solvers
-from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.energy import EnergyModel, wrap_angle
 from htetran_opt.motion.pricing import MovePricing
 
 COST_WEIGHT = "cost-weight"
@@ -56,6 +56,22 @@ def combine(objective: str, pricing: MovePricing, time_s, energy_J) -> np.ndarra
         energy_J) / pricing.cell_energy
 
 
+def _prices(pricing: MovePricing, sub, src, dst) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-form time and energy of moves; a pure translation (same shape and heading) is
+    priced half way between stopping at the tile and passing it at full speed, since a tour of
+    such moves along a line is driven without stopping (``trajectories.runs``) -- this is how
+    the tour search learns that straight runs are cheap."""
+    t, e = pricing.direct(sub, src, dst)
+    turn = np.abs(wrap_angle(sub.heading[dst] - sub.heading[src]))
+    keep = (sub.morph[src] == sub.morph[dst]) & (turn < 1e-9) & (src != dst)
+    if keep.any():
+        length = np.linalg.norm(sub.xy[dst[keep]] - sub.xy[src[keep]], axis=-1)
+        tp, ep = pricing.passing(length)
+        t[keep] = 0.5 * (t[keep] + tp)
+        e[keep] = 0.5 * (e[keep] + ep)
+    return t, e
+
+
 def _scale(planned: np.ndarray, direct: np.ndarray) -> np.ndarray:
     """Planned over direct cost weight, relative to the typical (median) ratio: most moves
     are direct, and the planner's problem may count its translation in other units (cells)."""
@@ -80,18 +96,21 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub):
         b = nb.ravel()
         ok = b >= 0
         cost = np.full(b.shape, np.inf)
-        t, e = pricing.direct(sub, a[ok], b[ok])
+        t, e = _prices(pricing, sub, a[ok], b[ok])
         direct_cw = model.terms(sub, a[ok], b[ok]).sum(axis=0)
         cost[ok] = combine(objective, pricing, t, e) * _scale(
             problem.neighbour_cost.ravel()[ok], direct_cw)
 
         def pair_cost(src, dst):
-            return combine(objective, pricing, *pricing.direct(sub, src, dst))
+            return combine(objective, pricing, *_prices(pricing, sub, np.asarray(src),
+                                                        np.asarray(dst)))
 
         return solvers.SparseProblem(nb, cost.reshape(nb.shape), pair_cost, closed=problem.closed,
                                      start=problem.start, features=problem.features,
                                      name=problem.name)
-    t, e = pricing.matrices(sub)
+    n = len(sub)
+    src, dst = np.repeat(np.arange(n), n), np.tile(np.arange(n), n)
+    t, e = (x.reshape(n, n) for x in _prices(pricing, sub, src, dst))
     cost = combine(objective, pricing, t, e) * _scale(problem.cost, model.matrix(sub))
     np.fill_diagonal(cost, 0.0)
     return solvers.Problem(cost, closed=problem.closed, start=problem.start,
