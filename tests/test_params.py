@@ -97,9 +97,6 @@ def test_plan_checks_solver_options_before_tiling(monkeypatch, robot):
     import solvers
     from htetran_opt.maps.builtin import load_map
 
-    if not hasattr(solvers, "check"):
-        pytest.skip("solvers.check not available")
-
     def no_tiling(*a, **k):
         raise AssertionError("tiling ran before the options were checked")
 
