@@ -65,19 +65,22 @@ def _background(doc: dict, px_per_cell: float, dpi: float) -> tuple[np.ndarray, 
 
 
 def _writer(fps: float):
-    """matplotlib's PillowWriter, keeping frames as palette images on one shared palette (made
-    from the first frame): Pillow's GIF encoder otherwise builds a palette per frame, which
-    took most of the time of a long animation."""
+    """matplotlib's PillowWriter, fed by blitting: the figure is drawn once without the moving
+    artists, and each frame restores that image and draws only them (``grab_blitted``); frames
+    are kept as palette images on one shared palette (made from the first frame), since
+    Pillow's GIF encoder otherwise builds a palette per frame. Together ~5x faster than a full
+    redraw per frame."""
     from matplotlib.animation import PillowWriter
     from PIL import Image
 
     class _Writer(PillowWriter):
-        def grab_frame(self, **savefig_kwargs):
-            super().grab_frame(**savefig_kwargs)
-            im = self._frames[-1].convert("RGB")
-            if len(self._frames) == 1:
+        def grab_blitted(self, rgba: np.ndarray) -> None:
+            h, w = rgba.shape[:2]
+            im = Image.frombuffer("RGBA", (w, h), np.ascontiguousarray(rgba), "raw", "RGBA", 0,
+                                  1).convert("RGB")
+            if not self._frames:
                 self._palette = im.quantize(colors=96, method=Image.Quantize.FASTOCTREE)
-            self._frames[-1] = im.quantize(palette=self._palette, dither=Image.Dither.NONE)
+            self._frames.append(im.quantize(palette=self._palette, dither=Image.Dither.NONE))
 
     return _Writer(fps=fps)
 
@@ -145,12 +148,12 @@ def animate_plan(doc: dict, motion, path: str | Path, *, fps: float = 10.0,
     ax.set_xlim(extent[:2])
     ax.set_ylim(extent[2:])
     ax.axis("off")
-    (trail,) = ax.plot([], [], "-", color="black", lw=1.0)
+    (trail,) = ax.plot([], [], "-", color="black", lw=1.0, animated=True)
     body = PolyCollection(verts[0], facecolors=BLOCK_COLOURS, edgecolors="black",
-                          linewidths=0.8, zorder=5)
+                          linewidths=0.8, zorder=5, animated=True)
     ax.add_collection(body)
     clock = fig.text(0.01, 1 - 14 / (h + 28), "", fontsize=max(6.0, 11 * 72 / dpi),
-                     va="center")
+                     va="center", animated=True)
     name = doc.get("map", "plan")
 
     def draw(k: int):
@@ -167,11 +170,18 @@ def animate_plan(doc: dict, motion, path: str | Path, *, fps: float = 10.0,
         return body, trail, clock
 
     writer = _writer(fps)
-    try:  # one draw per frame (FuncAnimation.save draws each frame twice)
+    try:
         with writer.saving(fig, str(path), dpi):
+            canvas = fig.canvas
+            canvas.draw()  # everything but the animated artists, once
+            still = canvas.copy_from_bbox(fig.bbox)
             for k in range(len(frames)):
+                canvas.restore_region(still)
                 draw(k)
-                writer.grab_frame()
+                ax.draw_artist(trail)
+                ax.draw_artist(body)
+                fig.draw_artist(clock)
+                writer.grab_blitted(np.asarray(canvas.buffer_rgba()))
     finally:
         plt.close(fig)
     return len(frames)
