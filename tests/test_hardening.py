@@ -401,3 +401,79 @@ def test_non_utf8_ros_yaml(tmp_path):
     (tmp_path / "m.yaml").write_bytes((tmp_path / "m.yaml").read_bytes() + b"# \xff\xfe\n")
     with pytest.raises(MapError, match=r"m.yaml: not UTF-8 text \(byte 0xff"):
         read_ros_map(tmp_path / "m.yaml", CELL)
+
+
+def test_non_utf8_plan_json(tmp_path):
+    (tmp_path / "plan.json").write_bytes(b'{"schema": "htetran-opt/plan/1", "map": "caf\xe9"}')
+    rc, _, err = cli("export", tmp_path / "plan.json", "--out", tmp_path / "x")
+    assert_one_line_error(rc, err, "plan.json: not UTF-8 text (byte 0xe9")
+
+
+# --- class 10: export checks the plan against its own schema and map ---------------------------
+
+WALLED_MAP = ("..........\n"
+              "..........\n"
+              "....##....\n"
+              "....##....\n"
+              "..........\n"
+              "..........\n")
+
+
+@pytest.fixture(scope="module")
+def walled_plan(tmp_path_factory):
+    """plan.json of a room with a pillar in the middle (moves routed around it)."""
+    base = tmp_path_factory.mktemp("walled")
+    (base / "walled.txt").write_text(WALLED_MAP)
+    rc, _, err = cli("plan", base / "walled.txt", "--tiling", "backtrack", "--out", base,
+                     "--quiet")
+    assert rc == 0, err
+    return json.loads((base / "plan.json").read_text())
+
+
+def _export_mutated(tmp_path, doc, mutate):
+    doc = json.loads(json.dumps(doc))
+    mutate(doc)
+    (tmp_path / "plan.json").write_text(json.dumps(doc))
+    return cli("export", tmp_path / "plan.json", "--out", tmp_path / "x")
+
+
+def _blocked_wedge(doc):
+    from htetran_opt.files.motion_doc import _free_mask_from_hex
+
+    nx, ny = doc["grid_cells"]
+    free = _free_mask_from_hex(doc["trajectory"]["free_mask_hex"], nx, ny, "t")
+    cy, cx, d = np.argwhere(~free)[0]
+    return [int(cx), int(cy), int(d)]
+
+
+def test_export_accepts_the_plan_as_written(tmp_path, walled_plan):
+    rc, out, err = _export_mutated(tmp_path, walled_plan, lambda d: None)
+    assert rc == 0, err
+    assert (tmp_path / "x" / "trajectory.csv").is_file()
+
+
+def _shuffle_region(doc):
+    order = doc["regions"][0]["order"]
+    np.random.default_rng(0).shuffle(order)
+    doc["order"] = [v for r in doc["regions"] for v in r["order"]]
+
+
+def _move_tile(doc):
+    doc["tiles"][0]["blocks"][1] = _blocked_wedge(doc)
+
+
+@pytest.mark.parametrize("mutate, needle", [
+    (lambda d: d.pop("schema"), "no schema field"),
+    (lambda d: d.update(schema="htetran-opt/plan/0"), "schema 'htetran-opt/plan/0'"),
+    (_move_tile, "block B2 at"),
+    (lambda d: d["trajectory"].update(
+        free_mask_hex=["0" * len(r) for r in d["trajectory"]["free_mask_hex"]]),
+     "no free wedge"),
+    (_shuffle_region, "the order was changed after planning"),
+    (lambda d: d["tiles"][1].update(blocks=d["tiles"][0]["blocks"]), "overlaps tiles[0]"),
+    (lambda d: d.update(grid_cells=[100000, 100000]), "above the limit"),
+])
+def test_export_refuses_a_plan_it_cannot_trust(tmp_path, walled_plan, mutate, needle):
+    rc, _, err = _export_mutated(tmp_path, walled_plan, mutate)
+    assert_one_line_error(rc, err, "plan.json", needle)
+    assert not (tmp_path / "x").exists()

@@ -110,6 +110,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from htetran_opt.files.motion_doc import motion_from_doc, trajectory_section
+    from htetran_opt.files.plan_check import check_plan
     from htetran_opt.files.planfile import read_plan
     from htetran_opt.model.robot import load_robot
 
@@ -119,6 +120,7 @@ def run(args) -> int:
     robot = load_robot(args.robot)
     progress("reading plan")
     doc = read_plan(args.plan_json)
+    check_plan(doc, str(args.plan_json))  # schema, tiles on the map, tours as recorded
     progress(f"trajectory ({args.mode})")
     motion = motion_from_doc(doc, robot, mode=args.mode, speed=args.speed,
                              where=str(args.plan_json))

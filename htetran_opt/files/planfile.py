@@ -93,9 +93,13 @@ def read_plan(path: str | Path) -> dict:
     """Load and validate a plan.json; errors name the file and the field."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text())
+        data = path.read_bytes()
+        doc = json.loads(data.decode("utf-8"))
     except OSError as exc:
         raise PlanFileError(f"{path}: cannot read plan file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise PlanFileError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                            f"{exc.start})") from None
     except json.JSONDecodeError as exc:
         raise PlanFileError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
     if not isinstance(doc, dict):
