@@ -25,6 +25,7 @@ from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
+from htetran_opt.files.frames import frame_of
 from htetran_opt.files.trajectory_files import export_writers
 from htetran_opt.maps.builtin import load_map
 from htetran_opt.maps.occupancy import from_message, from_occupancy
@@ -113,7 +114,7 @@ def save(plan: pipeline.Plan, out_dir: str | Path = "plan_out", *,
             math.isfinite(rate_hz) and rate_hz > 0):
         raise HtetranError(f"rate_hz: expected a sample rate > 0 Hz, got {rate_hz!r}")
     traj = motion(plan) if trajectory is None else trajectory
-    files = export_writers(traj, formats, rate_hz)
+    files = export_writers(traj, formats, rate_hz, frame=frame_of(plan.workspace))
     doc = plan_to_dict(plan, traj, export_files=list(files) if files else None,
                        export_rate_hz=rate_hz if files else None)
     writers = {"plan.json": lambda p: p.write_text(json.dumps(doc, indent=1))}

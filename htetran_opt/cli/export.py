@@ -14,6 +14,7 @@ from pathlib import Path
 
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import write_all
+from htetran_opt.files.frames import frame_of_doc
 from htetran_opt.files.trajectory_files import export_writers
 from htetran_opt.limits import MIN_SPEED
 from htetran_opt.planning.params import EXPORT_FORMATS, MOTION_MODES
@@ -126,7 +127,8 @@ def run(args) -> int:
                              where=str(args.plan_json))
     out = Path(args.out) if args.out is not None else Path(args.plan_json).parent
     progress("writing " + ", ".join(formats))
-    written = write_all(out, export_writers(motion, formats, args.rate))
+    written = write_all(out, export_writers(motion, formats, args.rate,
+                                            frame=frame_of_doc(doc)))
     progress.finish()
     cost = doc.get("cost")
     ok = isinstance(cost, dict) and all(

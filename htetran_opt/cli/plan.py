@@ -16,7 +16,9 @@ from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
+from htetran_opt.files.frames import frame_of
 from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
+from htetran_opt.maps.placement import parse_lattice
 from htetran_opt.model.robot import load_robot
 from htetran_opt.motion.assemble import plan_motion
 from htetran_opt.planning.params import (
@@ -54,6 +56,11 @@ def add_parser(sub) -> None:
     p.add_argument("--tiling", default=d.tiling, choices=TILING_METHODS,
                    help=f"tiling method (default {d.tiling}: exact CP-SAT per region where "
                         "it can be, else maximum coverage)")
+    p.add_argument("--lattice", default="auto", metavar="auto|origin|X,Y,YAW",
+                   help="where the lattice lies on a ROS map: auto (default) searches the offset "
+                        "and rotation that keep the most floor; origin puts it on the map's "
+                        "origin along the image; X,Y,YAW places lattice point (0, 0) at X, Y [m] "
+                        "with its x axis at YAW [deg], map frame")
     p.add_argument("--robot", default=None, help="robot description TOML (default: built-in)")
     p.add_argument("--out", default="plan_out", help="output folder (default: plan_out)")
     p.add_argument("--seed", type=int, default=d.seed,
@@ -91,15 +98,16 @@ def run(args) -> int:
     params = params_from_args(args)  # every choice checked before any long work
     args.export_formats = parse_formats(args.export)
     check_motion_args(args)
+    parse_lattice(args.lattice)
     params.check_solver_options()
     robot = load_robot(args.robot)
     progress("reading map")
-    ws = load_map(args.map, robot.cell_size_m)
+    ws = load_map(args.map, robot.cell_size_m, args.lattice)
     result = plan(ws, robot, params, progress=progress)
     progress(f"trajectory ({params.motion})")
     motion = plan_motion(result, mode=params.motion, speed=params.speed)
     progress("writing plan.json, plan.png" + "".join(f", {f}" for f in args.export_formats))
-    files = export_writers(motion, args.export_formats, args.rate)
+    files = export_writers(motion, args.export_formats, args.rate, frame=frame_of(ws))
     doc = plan_to_dict(result, motion, export_files=list(files) if files else None,
                        export_rate_hz=args.rate if files else None)
     written = _write_outputs(args, result, doc, files)
@@ -119,7 +127,8 @@ def summary_dict(doc: dict, written) -> dict:
     return {
         "map": doc["map"], "tiles": len(doc["tiles"]), "regions": len(doc["regions"]),
         "free_wedges": doc["free_wedges"], "covered_wedges": doc["covered_wedges"],
-        "uncovered_share": doc["uncovered_share"], "solver": doc["solver"],
+        "uncovered_share": doc["uncovered_share"], "coverage": doc["coverage"],
+        "lattice": doc["lattice"], "solver": doc["solver"],
         "profile": doc["profile"], "seed": doc["seed"], "closed": doc["closed"],
         "travel": doc["travel"], "cost": doc["cost"], "order": doc["order"],
         "trajectory": {k: traj[k] for k in keys if k in traj} or None,
@@ -143,6 +152,7 @@ def _summary(doc: dict, written) -> None:
           f"{doc['covered_wedges']}/{doc['free_wedges']} free wedges covered "
           f"(uncovered {doc['uncovered_area_m2']:.3f} m², {100 * doc['uncovered_share']:.1f} %), "
           f"{len(doc['regions'])} region(s)")
+    print(coverage_line(doc))
     print(f"tour by {doc['solver']} ({doc['profile']} profile): cost {c['total']:.3f} = "
           f"translation {c['translation']:.3f} + transformation {c['transformation']:.3f} + "
           f"orientation {c['orientation']:.3f}")
@@ -150,3 +160,13 @@ def _summary(doc: dict, written) -> None:
         for line in summary_lines(doc["trajectory"]):
             print(line)
     print("wrote " + ", ".join(str(p) for p in written))
+
+
+def coverage_line(doc: dict) -> str:
+    """Floor coverage beside wedge coverage and what the lattice allows, and the placement."""
+    cov, lat = doc["coverage"], doc["lattice"]
+    where = (f"lattice {lat['mode']} at ({lat['origin'][0]:.3f}, {lat['origin'][1]:.3f}) m, "
+             f"yaw {lat['yaw_deg']:.2f}°")
+    return (f"floor covered {100 * cov['floor_share']:.1f} % of {cov['free_floor_m2']:.2f} m² "
+            f"free ({cov['free_floor_from']}): {100 * cov['wedge_share']:.1f} % of the free "
+            f"wedges, which hold {100 * cov['lattice_share']:.1f} % of the floor; {where}")

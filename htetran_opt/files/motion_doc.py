@@ -39,7 +39,11 @@ def _free_mask_from_hex(rows, nx: int, ny: int, where: str) -> np.ndarray:
 
 def motion_inputs_from_doc(doc: dict, robot: Robot, where: str = "plan.json"):
     """Poses, morphology indices, tours, closed flag, footprint (or None) and vias of a plan
-    document that :func:`htetran_opt.files.planfile.read_plan` accepted. Errors name the field."""
+    document that :func:`htetran_opt.files.planfile.read_plan` accepted. Errors name the field.
+    Waypoints and vias come back from the map frame to the lattice frame of the blocks."""
+    from htetran_opt.files.frames import doc_points, frame_of_doc
+
+    doc = doc_points(doc, frame_of_doc(doc), inverse=True)
     cell = float(doc["cell_size_m"])
     if not math.isclose(cell, robot.cell_size_m, rel_tol=1e-9):
         raise PlanFileError(

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from htetran_opt.errors import PlanFileError
+from htetran_opt.files.frames import doc_points, frame_of
 from htetran_opt.model.lattice import MORPHOLOGIES
 from htetran_opt.planning.pipeline import Plan
 
@@ -68,6 +69,8 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
         "free_area_m2": free_area,
         "uncovered_area_m2": uncovered_area,
         "uncovered_share": uncovered_area / free_area if free_area else 0.0,
+        "coverage": coverage_figures(ws, tiling.n_covered),
+        "lattice": lattice_record(ws),
         "tiling": {"method": tiling.method, "stats": _jsonable(tiling.stats)},
         "timings_s": plan.timings_s,
     }
@@ -76,7 +79,35 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
 
         doc["trajectory"] = trajectory_section(motion, plan.cost.to_dict(), free=ws.free,
                                                files=export_files, rate_hz=export_rate_hz)
-    return doc
+    return doc_points(doc, frame_of(ws))  # waypoints, paths and vias in the map frame
+
+
+def coverage_figures(ws, covered_wedges: int) -> dict:
+    """What the tiles cover of the map's free floor (free pixels of an image map, the free
+    wedges of a text or array map), of the free wedges, and the best the lattice allows."""
+    wedge_m2 = ws.cell_size_m**2 / 4
+    floor = ws.free_floor_m2
+    covered = covered_wedges * wedge_m2
+    free = ws.n_free * wedge_m2
+    return {
+        "free_floor_m2": floor,
+        "free_floor_from": "pixels" if "free_floor_m2" in ws.meta else "wedges",
+        "free_wedge_area_m2": free,
+        "covered_area_m2": covered,
+        "floor_share": covered / floor if floor else 0.0,
+        "wedge_share": covered_wedges / ws.n_free if ws.n_free else 0.0,
+        "lattice_share": free / floor if floor else 0.0,
+    }
+
+
+def lattice_record(ws) -> dict:
+    """Where the lattice lies in the map frame: lattice point (0, 0) of the grid at ``origin``,
+    its x axis at ``yaw``; how it was chosen (``mode``: auto, given, origin, or fixed for maps
+    drawn on the lattice)."""
+    rec = dict(ws.meta.get("lattice") or {"mode": "fixed"})
+    rec.update({"origin": [float(ws.origin[0]), float(ws.origin[1])], "yaw_rad": ws.yaw,
+                "yaw_deg": math.degrees(ws.yaw)})
+    return _jsonable(rec)
 
 
 def _jsonable(value):

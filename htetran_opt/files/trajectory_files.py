@@ -12,14 +12,21 @@ from htetran_opt.limits import check_trajectory_samples
 from htetran_opt.motion.assemble import export_names
 
 
-def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map") -> dict:
-    """``{file name: writer(path)}`` for every region tour and format (samples made once)."""
+def export_writers(motion, formats: list[str], rate_hz: float, frame_id: str = "map",
+                   frame=None) -> dict:
+    """``{file name: writer(path)}`` for every region tour and format (samples made once).
+
+    ``frame``: the plan's lattice frame ``(origin, yaw)`` (:mod:`htetran_opt.files.frames`);
+    the samples' base pose x, y, psi is written in the map frame."""
+    from htetran_opt.files.frames import samples as to_map
+
     check_trajectory_samples(motion, rate_hz)  # before anything is sampled or written
     cache: dict[int, object] = {}
 
     def samples(i: int):
         if i not in cache:
-            cache[i] = motion.tours[i].trajectory.sample(rate_hz)
+            s = motion.tours[i].trajectory.sample(rate_hz)
+            cache[i] = s if frame is None else to_map(s, frame)
         return cache[i]
 
     writers = {}

@@ -17,8 +17,8 @@ cells).
 The search (:func:`search`): candidate yaws are 0 and the dominant wall directions of the
 image (a magnitude-weighted histogram of gradient orientations modulo 90°); for each yaw an
 n × n grid of offsets within one cell is scored by the free-wedge count; the few best are
-re-scored by what the greedy coverage tiler actually covers when the floor is small enough
-(``rescore``), and the best is returned.
+re-scored by the wedges a tiling could cover at best (:func:`coverable`: free wedges that
+some placement covers, in whole tiles per region), and the best is returned.
 """
 
 from __future__ import annotations
@@ -244,7 +244,7 @@ def _angle_gap(a: float, b: float) -> float:
 class SearchResult:
     lattice: Lattice
     score: int  # free wedges (or covered wedges when rescored)
-    scored_by: str  # "free_wedges" or "greedy_cover"
+    scored_by: str  # "free_wedges" or "coverable"
     candidates: int
     yaws: tuple[float, ...]
     wall_time_s: float
@@ -257,8 +257,8 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
     Per candidate yaw the offset is searched along each lattice axis apart (``steps`` offsets
     within one cell; a wall along one axis cares only about the offset across it), then the
     ``top`` best of each axis are combined. ``rescore``: how many of the best placements by
-    free-wedge count are re-scored by the greedy coverage pass, when their free wedges number
-    at most ``rescore_max_wedges``."""
+    free-wedge count are re-scored by :func:`coverable` (what a tiling could cover), when
+    their free wedges number at most ``rescore_max_wedges``."""
     t0 = time.perf_counter()
     yaws = [0.0] + [y for y in dominant_yaws(img) if _angle_gap(y, 0.0) > math.radians(0.5)]
     seen: dict[tuple[float, int, int], tuple[int, int, Lattice]] = {}
@@ -282,25 +282,37 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
     best, how = scored[0][2], "free_wedges"
     value = scored[0][0]
     if rescore > 1 and value <= rescore_max_wedges:
-        ranked = [(_greedy_covered(lat.trimmed(), cell_m), -k, lat)
+        ranked = [(coverable(lat.trimmed().free, cell_m), -k, lat)
                   for _, k, lat in scored[:rescore]]
         value, _, best = max(ranked, key=lambda t: (t[0], t[1]))
-        how = "greedy_cover"
+        how = "coverable"
     return SearchResult(best.trimmed(), int(value), how, len(seen), tuple(yaws),
                         time.perf_counter() - t0)
 
 
-def _greedy_covered(lat: Lattice, cell_m: float) -> int:
-    """Wedges the greedy coverage pass covers on this mask (no repair)."""
+def coverable(free: np.ndarray, cell_m: float = 1.0) -> int:
+    """Wedges a tiling could cover at best by a cheap count: per free region, the wedges that
+    some robot placement on free wedges covers, rounded down to whole tiles."""
     from htetran_opt.maps.workspace import Workspace
-    from htetran_opt.tiling.coverage import greedy_cover
-    from htetran_opt.tiling.model import candidates
+    from htetran_opt.model.lattice import placement_table
 
-    if not lat.free.any():
+    if not free.any():
         return 0
-    ws = Workspace(lat.free, cell_m)
-    cand = candidates(ws)
-    return 4 * len(greedy_cover(cand.wedges, ws.free.size, ws.free.ravel()))
+    ny, nx, _ = free.shape
+    pad = 2  # placements reach at most 2 cells from their anchor
+    f = np.zeros((ny + 2 * pad, nx + 2 * pad, 4), dtype=bool)
+    f[pad:pad + ny, pad:pad + nx] = free
+    hit = np.zeros_like(f)
+    for rel in placement_table():  # (4, 3): cell offsets and wedge of each block
+        ok = np.ones((ny + 2 * pad, nx + 2 * pad), dtype=bool)
+        for dx, dy, d in rel:
+            ok &= np.roll(f[:, :, d], (-int(dy), -int(dx)), axis=(0, 1))
+        for dx, dy, d in rel:
+            hit[:, :, d] |= np.roll(ok, (int(dy), int(dx)), axis=(0, 1))
+    hit = hit[pad:pad + ny, pad:pad + nx] & free
+    labels, k = Workspace(free, cell_m).regions()
+    per = np.bincount(labels[hit], minlength=k + 1)[1:]
+    return int(4 * (per // 4).sum())
 
 
 LATTICE_MODES = ("auto", "origin")
