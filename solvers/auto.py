@@ -3,14 +3,17 @@
 The steps, in order, each recorded in ``Result.steps`` (and so in ``Result.to_dict()``) with
 its status, cost, bound, time and message; the result's message says the same in one line:
 
+0. ``ils.warm()``: numba loads the compiled kernels once per process (compiles them on a
+   machine's first run); this counts against the budget, before it is shared out.
 1. ``ils`` (the compiled iterated local search) from nearest neighbour, or from the given
    order: ``KICKS_PER_NODE`` x m kicks, so the same seed gives the same tour, but never past
    its share of the budget (all of it, less a reserve for step 3, when ``exact`` is not
    tried; a quarter, at most 2 s, when it is). A sparse problem stops here.
-2. When the closed-tour form has at most ``exact_max_n`` nodes: ``exact`` (CP-SAT) for the
-   rest of the budget, with the ILS tour as its hint. Proven optimal: done, gap 0. Stopped by
-   the budget: its proven bound is kept, and the better of its order and the ILS order. A
-   failure of this step is recorded and the ILS tour stands.
+2. When the closed-tour form has at most ``exact_max_n`` nodes and at least ``EXACT_MIN_S`` of
+   the budget is left: ``exact`` (CP-SAT) for the rest of the budget, with the ILS tour as
+   its hint. Proven optimal: done, gap 0. Stopped by the budget: its proven bound is kept,
+   and the better of its order and the ILS order. A failure of this step is recorded and
+   the ILS tour stands.
 3. Otherwise, when it fits the time left: a lower bound (``solvers.bounds``: the assignment
    bound, or Held-Karp's 1-tree on symmetric costs), so the result still carries a gap.
 
@@ -33,6 +36,8 @@ from .sparse import SparseProblem
 
 # the ILS kick budget of step 1, per node of the closed form
 KICKS_PER_NODE = 50
+# step 2 is skipped when less than this is left (CP-SAT's import and model take longer)
+EXACT_MIN_S = 0.5
 # the bound of step 3 only up to this many nodes (the assignment bound is O(m^3))
 BOUND_MAX_N = 2_500
 
@@ -53,11 +58,13 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
          rng: np.random.Generator, exact_max_n: int = 100,
          kicks: int | None = None) -> Outcome:
     """The portfolio of the module docstring within ``time_limit`` seconds."""
-    from .ils import ils, ils_sparse
+    from .ils import ils, ils_sparse, warm
 
     t_start = time.perf_counter()
     budget = float(time_limit) if time_limit is not None else 10.0
     deadline = t_start + budget
+    warm()  # numba's start-up, once per process, counted in the budget
+    budget = max(deadline - time.perf_counter(), 1e-3)
     steps: list[dict[str, Any]] = []
     sparse = isinstance(problem, SparseProblem)
     m = problem.n + (1 if (not problem.closed and problem.start is None) else 0)
@@ -86,9 +93,10 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
 
         t0 = time.perf_counter()
         left = deadline - t0
-        if left <= 0.05:
+        if left < EXACT_MIN_S:
             steps.append(_step(problem, "exact", None, t0, failed=True,
-                               message="skipped: no time left in the budget"))
+                               message=f"skipped: {max(left, 0):.2g} s left in the budget, "
+                                       f"under {EXACT_MIN_S:g} s"))
         else:
             try:
                 ex = exact(problem, init=best_order, time_limit=left, rng=rng)

@@ -56,6 +56,25 @@ def _kernel():
     return _ils_kernel
 
 
+_WARM = False
+
+
+def warm() -> float:
+    """Load (or, on a machine's first run, compile) every kernel on a tiny problem; returns
+    the seconds it took (0 once done in this process). ``auto`` calls it before it splits its
+    budget, so the start-up cost is counted once and does not eat the search's share."""
+    global _WARM
+    if _WARM:
+        return 0.0
+    t0 = time.perf_counter()
+    rng = np.random.default_rng(0)
+    p = Problem(rng.random((6, 6)))
+    ils(p, rng=rng, kicks=4)
+    ils_sparse(SparseProblem.from_dense(p, 3), rng=rng, kicks=4)
+    _WARM = True
+    return time.perf_counter() - t0
+
+
 def _lists(d: np.ndarray, k: int, axis: int) -> np.ndarray:
     """The k cheapest successors (axis 1) or predecessors (axis 0) of each node, sorted."""
     m = d.shape[0]

@@ -477,3 +477,24 @@ def test_export_refuses_a_plan_it_cannot_trust(tmp_path, walled_plan, mutate, ne
     rc, _, err = _export_mutated(tmp_path, walled_plan, mutate)
     assert_one_line_error(rc, err, "plan.json", needle)
     assert not (tmp_path / "x").exists()
+
+
+# --- class 9: checkpoints with NaN / inf weights -----------------------------------------------
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_checkpoint_with_non_finite_weights_names_the_file(tmp_path, bad):
+    torch = pytest.importorskip("torch")
+    import solvers
+    from solvers.rl import checkpoint
+
+    cfg, policy, _, _ = checkpoint.load_models(checkpoint.DEFAULT_WEIGHTS)
+    name, param = next(iter(policy.state_dict().items()))
+    with torch.no_grad():
+        param.view(-1)[0] = bad
+    path = checkpoint.save(tmp_path / "bad.pt", config=cfg, policy=policy)
+    with pytest.raises(solvers.SolverError, match=rf"bad.pt: policy weight {name} holds 1 NaN"):
+        checkpoint.load_models(path)
+    xy = np.random.default_rng(0).random((8, 2))
+    problem = solvers.Problem(np.linalg.norm(xy[:, None] - xy[None], axis=2), features=xy)
+    with pytest.raises(solvers.SolverError, match="bad.pt"):
+        solvers.solve(problem, "rl-ppo", weights=str(path))

@@ -77,6 +77,12 @@ def _load_state(module: torch.nn.Module, state: Any, path: Path, what: str) -> N
         first = str(exc).strip().splitlines()[0]
         raise SolverError(f"rl-ppo checkpoint {path}: {what} weights do not match the "
                           f"network of its config: {first}") from None
+    for name, tensor in module.state_dict().items():
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            bad = int((~torch.isfinite(tensor)).sum())
+            raise SolverError(f"rl-ppo checkpoint {path}: {what} weight {name} holds {bad} "
+                              "NaN or infinite value(s); the file is damaged or the training "
+                              "diverged")
 
 
 def load_models(path: str | Path, *, critic: bool = False
