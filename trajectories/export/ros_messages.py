@@ -93,29 +93,40 @@ class Builder:
         JTP, MJTP = (T["trajectory_msgs/msg/JointTrajectoryPoint"],
                      T["trajectory_msgs/msg/MultiDOFJointTrajectoryPoint"])
         PoseStamped = T["geometry_msgs/msg/PoseStamped"]
+        Vec, Quat = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Quaternion"]
+        Point, Pose = T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Pose"]
+        Header, Time = T["std_msgs/msg/Header"], T["builtin_interfaces/msg/Time"]
         ns = np.round(np.asarray(s.t) * 1e9).astype(np.int64)
         secs, nsecs = _split_ns(ns)
-        abs_ns = (ns + start_ns).tolist()
+        asecs, ansecs = _split_ns(ns + start_ns)
         zero = np.asarray(cfg.hinge_zero_rad, dtype=float)
-        hq = (s.q[:, 3:] - zero)
-        q, qd, qdd = s.q.tolist(), s.qd.tolist(), s.qdd.tolist()
+        # row views of contiguous copies: no array is built per point
+        hq = np.ascontiguousarray(s.q[:, 3:] - zero)
+        hv, ha = np.ascontiguousarray(s.qd[:, 3:]), np.ascontiguousarray(s.qdd[:, 3:])
+        q, qd, qdd = s.q[:, :3].tolist(), s.qd[:, :3].tolist(), s.qdd[:, :3].tolist()
+        half = 0.5 * s.q[:, 2]
+        qz, qw = np.sin(half).tolist(), np.cos(half).tolist()
         header = self.header(start_ns)
         empty = np.zeros(0)
+        frame = cfg.map_frame
         hinge_pts, base_pts, poses = [], [], []
-        for i, (sec, nsec) in enumerate(zip(secs.tolist(), nsecs.tolist(), strict=True)):
-            qi, vi, ai = q[i], qd[i], qdd[i]
+        for i, (sec, nsec, asec, ansec) in enumerate(zip(
+                secs.tolist(), nsecs.tolist(), asecs.tolist(), ansecs.tolist(), strict=True)):
+            (x, y, _), (vx, vy, vz), (ax, ay, az) = q[i], qd[i], qdd[i]
             tfs = Duration(sec=sec, nanosec=nsec)
-            hinge_pts.append(JTP(positions=hq[i].copy(), velocities=np.array(vi[3:]),
-                                 accelerations=np.array(ai[3:]), effort=empty,
-                                 time_from_start=tfs))
-            rot = self.quat_yaw(qi[2])
+            hinge_pts.append(JTP(positions=hq[i], velocities=hv[i], accelerations=ha[i],
+                                 effort=empty, time_from_start=tfs))
+            rot = Quat(x=0.0, y=0.0, z=qz[i], w=qw[i])
             base_pts.append(MJTP(
-                transforms=[Transform(translation=self.vec(qi[0], qi[1]), rotation=rot)],
-                velocities=[Twist(linear=self.vec(vi[0], vi[1]), angular=self.vec(z=vi[2]))],
-                accelerations=[Twist(linear=self.vec(ai[0], ai[1]), angular=self.vec(z=ai[2]))],
+                transforms=[Transform(translation=Vec(x=x, y=y, z=0.0), rotation=rot)],
+                velocities=[Twist(linear=Vec(x=vx, y=vy, z=0.0),
+                                  angular=Vec(x=0.0, y=0.0, z=vz))],
+                accelerations=[Twist(linear=Vec(x=ax, y=ay, z=0.0),
+                                     angular=Vec(x=0.0, y=0.0, z=az))],
                 time_from_start=tfs))
-            poses.append(PoseStamped(header=self.header(abs_ns[i]),
-                                     pose=self.pose(qi[0], qi[1], qi[2])))
+            poses.append(PoseStamped(
+                header=Header(stamp=Time(sec=asec, nanosec=ansec), frame_id=frame),
+                pose=Pose(position=Point(x=x, y=y, z=0.0), orientation=rot)))
         return [
             (cfg.topics["hinge_trajectory"], self.T_JT,
              T[self.T_JT](header=header, joint_names=list(cfg.hinge_joints), points=hinge_pts)),
