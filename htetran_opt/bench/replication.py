@@ -215,7 +215,7 @@ def _deviations(m, rows, tiles_of) -> list[str]:
             f"and turns are {_share(s1.get('zigzag'))} of zigzag's cost weight here and "
             f"{_share(s1.get('aco'))} of ACO's (the paper's Table 4 energy split: "
             f"{_paper_share('zigzag')} and {_paper_share('ACO')}).")
-    rp, r, e = get("rl-ppo-pure", "cost"), get("rl-ppo", "cost"), get("exact", "cost")
+    rp, r = get("rl-ppo-pure", "cost"), get("rl-ppo", "cost")
     line = (f"3. **RL against ACO.** Paper: RL {_pct(315.36, 322.15)} cost weight, "
             f"{_pct(51.15, 53.59)} energy, {_pct(1212, 1244)} travel time against ACO (the "
             "text's \"around 7 %\" is not in its Table 4). Here: ")
@@ -224,15 +224,17 @@ def _deviations(m, rows, tiles_of) -> list[str]:
         parts.append(f"rl-ppo-pure (the network as written, briefly trained) {_pct(rp, a)}")
     if r is not None and a is not None:
         parts.append(f"rl-ppo (shipped, with its cost prior) {_pct(r, a)}")
-    if e is not None and a is not None:
-        parts.append(f"the proven optimum (exact) {_pct(e, a)}")
-    cause = ""
-    if e is not None and a is not None:
-        cause = (f" Cause: here ACO is {_pct(a, e)} above the proven optimum, the most any "
-                 "method can gain over it on this room; ")
-    out.append(line + ("; ".join(parts) or "not run") + "." + (cause or " ")
-               + "the RL policies' training is in `benchmarks/results/rl.md` (rl-ppo-pure: "
-               "minutes of CPU; rl-ppo: under 1.5 h).")
+    ranked = sorted((v["cost"], k) for k, v in s1.items() if "cost" in v)
+    if ranked and a is not None:
+        parts.append(f"the cheapest tour as driven, {ranked[0][1]}, {_pct(ranked[0][0], a)}")
+    out.append(line + ("; ".join(parts) or "not run") + ". Cause: the cost weight here is "
+               "priced along the motions actually driven (whole-body moves around obstacles), "
+               "not on the move-cost matrix the solvers minimise, so even `exact`, optimal on "
+               "its matrix, need not drive the cheapest tour"
+               + (f"; ACO drives {_pct(a, ranked[0][0])} above the cheapest tour, all any "
+                  "method could gain over it here" if ranked and a is not None else "")
+               + "; the RL policies' training is in `benchmarks/results/rl.md` (rl-ppo-pure: "
+               "about 20 minutes on one shared core; rl-ppo: under 1.5 h).")
     ns = [v.get("n") for v in s1.values() if v.get("n") is not None]
     total = tiles_of.get(TABLE_MAP)
     if ns and total:
