@@ -498,3 +498,47 @@ def test_checkpoint_with_non_finite_weights_names_the_file(tmp_path, bad):
     problem = solvers.Problem(np.linalg.norm(xy[:, None] - xy[None], axis=2), features=xy)
     with pytest.raises(solvers.SolverError, match="bad.pt"):
         solvers.solve(problem, "rl-ppo", weights=str(path))
+
+
+# --- classes 8, 12, 13: train arguments checked before training --------------------------------
+
+def _train(tmp_path, *extra):
+    return cli("train", "--tiles", "6", "--steps", "1", "--pool", "1", "--val-size", "0",
+               "--quiet", *extra, cwd=tmp_path)
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--time-limit", "-1"], "--time-limit: expected a positive number"),
+    (["--device", "bogus"], "--device 'bogus': not a torch device"),
+    (["--steps", "0"], "--steps: expected an integer >= 1"),
+])
+def test_train_refuses_bad_arguments_before_training(tmp_path, extra, needle):
+    pytest.importorskip("torch")
+    rc, _, err = _train(tmp_path, "--out", "ck.pt", *extra)
+    assert_one_line_error(rc, err, needle)
+    assert list(tmp_path.iterdir()) == []  # no checkpoint, no .tmp
+
+
+def test_train_out_naming_a_folder_is_refused_first(tmp_path):
+    pytest.importorskip("torch")
+    (tmp_path / "ckpts").mkdir()
+    rc, _, err = _train(tmp_path, "--out", "ckpts")
+    assert_one_line_error(rc, err, "--out ckpts: is a folder")
+    assert list((tmp_path / "ckpts").iterdir()) == []
+
+
+def test_train_on_cuda_without_cuda(tmp_path):
+    torch = pytest.importorskip("torch")
+    if torch.cuda.is_available():
+        pytest.skip("this machine has CUDA")
+    rc, _, err = _train(tmp_path, "--out", "ck.pt", "--device", "cuda")
+    assert_one_line_error(rc, err, "--device cuda: no CUDA device")
+
+
+def test_train_resume_refuses_settings_it_would_ignore(tmp_path):
+    pytest.importorskip("torch")
+    rc, _, err = _train(tmp_path, "--out", "ck.pt")
+    assert rc == 0, err
+    rc, _, err = _train(tmp_path, "--out", "ck2.pt", "--resume", "ck.pt", "--set", "hidden=64")
+    assert_one_line_error(rc, err, "--set hidden=64", "keeps the settings of its checkpoint")
+    assert not (tmp_path / "ck2.pt").exists()

@@ -13,6 +13,7 @@ a fixed validation set of ``--val-size`` tilesets of ``--tiles`` tiles.
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import numpy as np
@@ -135,6 +136,66 @@ def _curriculum(text: str | None, tiles: int) -> list[int]:
     return sizes
 
 
+def check_train_args(args) -> None:
+    """Refuse, before any work, values that would fail or be ignored after training."""
+    import math
+    from pathlib import Path
+
+    from htetran_opt.errors import HtetranError
+
+    for flag, value, low in (("--steps", args.steps, 1), ("--threads", args.threads, 1),
+                             ("--pool", args.pool, 1), ("--val-size", args.val_size, 0)):
+        if value < low:
+            raise HtetranError(f"{flag}: expected an integer >= {low}, got {value}")
+    limit = args.time_limit
+    if limit is not None and not (math.isfinite(limit) and limit > 0):
+        raise HtetranError(f"--time-limit: expected a positive number of seconds, got {limit:g}")
+    out = Path(args.out)
+    if out.is_dir():
+        raise HtetranError(f"--out {out}: is a folder; give the checkpoint's file name, e.g. "
+                           f"{out / 'rl_ppo.pt'}")
+    parent = out.parent if str(out.parent) else Path(".")
+    if parent.exists() and not (parent.is_dir() and os.access(parent, os.W_OK)):
+        raise HtetranError(f"--out {out}: cannot write into {parent}")
+    _check_device(args.device)
+    if args.resume is not None and args.set:
+        _check_resume_settings(args.resume, _settings(args.set))
+
+
+def _check_device(device: str | None) -> None:
+    import torch
+
+    from htetran_opt.errors import HtetranError
+
+    if device is None:
+        return
+    try:
+        dev = torch.device(device)
+    except (RuntimeError, ValueError) as exc:
+        raise HtetranError(f"--device {device!r}: not a torch device "
+                           f"({str(exc).splitlines()[0]})") from None
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        raise HtetranError(f"--device {device}: no CUDA device is available here "
+                           "(use --device cpu)")
+    try:
+        torch.zeros(1, device=dev)
+    except (RuntimeError, AssertionError, ValueError) as exc:
+        raise HtetranError(f"--device {device}: cannot use it "
+                           f"({str(exc).strip().splitlines()[0]})") from None
+
+
+def _check_resume_settings(resume: str, settings: dict) -> None:
+    from htetran_opt.errors import HtetranError
+    from solvers.rl import checkpoint
+
+    saved = checkpoint.read(resume)["config"].to_dict()
+    for key, value in settings.items():
+        if key != "threads" and key in saved and saved[key] != value:
+            raise HtetranError(f"--set {key}={value!r}: a resumed run keeps the settings of its "
+                               f"checkpoint {resume} ({key} = {saved[key]!r}); drop --set or "
+                               "start a new run")
+
+
 def run(args) -> int:
     import importlib.util
 
@@ -150,6 +211,7 @@ def run(args) -> int:
     cfg = PPOConfig.from_dict(PPOConfig().to_dict() | VARIANTS[args.variant]
                               | {"seed": args.seed, "threads": args.threads}
                               | _settings(args.set))
+    check_train_args(args)  # before the pool and the validation set take their minutes
     log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr))
     log(f"train: generating a pool of {args.pool} tilesets and {args.val_size} validation "
         f"tilesets of {args.tiles} tiles ...")

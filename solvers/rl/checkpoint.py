@@ -29,7 +29,13 @@ def save(path: str | Path, *, config: PPOConfig, policy: PointerPolicy,
          critic: Critic | None = None, extra: dict[str, Any] | None = None) -> Path:
     """Write atomically (a temporary file, then rename); returns the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.is_dir():
+        raise SolverError(f"rl-ppo checkpoint {path}: is a folder, not a file name")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SolverError(f"rl-ppo checkpoint {path}: cannot create its folder "
+                          f"({exc.strerror})") from None
     doc: dict[str, Any] = {"format": FORMAT, "version": VERSION, "config": config.to_dict(),
                            "policy": policy.state_dict()}
     if critic is not None:
@@ -37,8 +43,16 @@ def save(path: str | Path, *, config: PPOConfig, policy: PointerPolicy,
     if extra:
         doc.update(extra)
     tmp = path.with_name(path.name + ".tmp")
-    torch.save(doc, tmp)
-    os.replace(tmp, path)
+    try:
+        torch.save(doc, tmp)
+        os.replace(tmp, path)
+    except (OSError, RuntimeError) as exc:
+        tmp.unlink(missing_ok=True)
+        why = getattr(exc, "strerror", None) or str(exc).strip().splitlines()[0]
+        raise SolverError(f"rl-ppo checkpoint {path}: cannot write it ({why})") from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 
