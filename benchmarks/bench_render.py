@@ -11,6 +11,7 @@ mission file. Target (issue 15): the animation of a 500-tile plan in < 60 s.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import sys
 import tempfile
@@ -40,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     from htetran_opt.motion import plan_motion
     from htetran_opt.planning.pipeline import plan
 
+    load = os.getloadavg()[0]
     robot = load_robot()
     ws = office_floor(args.seed, args.tiles, robot.cell_size_m)
     p, t_plan, _ = measure.timed(lambda: plan(ws, robot))
@@ -73,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         f"office floor, seed {args.seed}: {len(p.tiles)} tiles, {len(p.tours)} region(s), "
         f"mission {mission_s:.0f} s; plan {t_plan:.1f} s, trajectory {t_motion:.1f} s "
         f"(not part of the targets). Python {platform.python_version()}, "
-        "2 CPU cores shared with other work (times vary by ±30 %).",
+        f"2 CPU cores shared with other work (load average {load:.1f} at the start; "
+        "times vary by ±30 % and more under load).",
         "",
         "| output | wall time [s] | size |",
         "|---|---|---|",
