@@ -99,8 +99,9 @@ def speed(robot) -> list[str]:
     # the trajectory stage: plan and integrate a long chain of tile-to-tile segments
     from htetran_opt.motion.kinematics import poses, robot_limits, segment_loads
 
+    # a real tour's segments (nearest-neighbour order of the tiles, ten laps): short moves
     n_seg = 20_000
-    order = rng.permutation(2000)
+    order = np.asarray(solvers.solve(solvers.Problem(cw), "nearest").order)
     idx = np.concatenate([order] * (n_seg // 2000 + 1))[: n_seg + 1]
     q = poses(tiles.morph[idx], tiles.xy[idx], tiles.heading[idx], robot)
     t0 = time.perf_counter()
@@ -118,7 +119,8 @@ def speed(robot) -> list[str]:
         f"among 2,000 tiles): {rate:,.0f} moves/s",
         f"- dense 2,000-tile time matrix from the cost-weight problem "
         f"(`objective_problem`): {t_dense:.2f} s (the cost-weight matrix itself: {t_cw:.2f} s)",
-        f"- trajectory stage, {n_seg:,} sequential segments: build {n_seg / t_build:,.0f} "
+        f"- trajectory stage, {n_seg:,} sequential segments of a nearest-neighbour tour "
+        f"({traj.duration / n_seg:.2f} s each on average): build {n_seg / t_build:,.0f} "
         f"segments/s, energy integration at 100 Hz {n_seg / t_energy:,.0f} segments/s, "
         f"together {n_seg / (t_build + t_energy):,.0f} segments/s",
     ]

@@ -119,8 +119,8 @@ def test_tiny_suite_csv(tiny):
     # Pareto flags, recomputed independently per (map, seed)
     for seed in {r["seed"] for r in ok}:
         group = [r for r in ok if r["seed"] == seed]
-        for column, keys in (("pareto", ("energy_J", "time_s", "compute_time_s")),
-                             ("pareto_et", ("energy_J", "time_s"))):
+        for column, keys in (("pareto", ("motion_energy_J", "time_s", "compute_time_s")),
+                             ("pareto_et", ("motion_energy_J", "time_s"))):
             pts = [[float(r[k]) for k in keys] for r in group]
             for i, r in enumerate(group):
                 expect = not any(_dominates(pts[j], pts[i]) for j in range(len(pts)) if j != i)

@@ -146,3 +146,27 @@ def test_solver_minimises_the_chosen_objective(plans, robot):
     assert plans["cost-weight"].cost.total > 0
     r_time = plans["time"].tours[0].result
     assert r_time.cost == pytest.approx(rep["time"]["time_s"], rel=0.5)
+
+
+def test_bench_objectives_sweep_labels_and_refusals(tmp_path):
+    from htetran_opt.bench.suites import SuiteError, builtin_suite, with_objectives
+
+    suite = builtin_suite("generated", solver_names=["nearest+oropt"], seeds=1, sizes=[20])
+    swept = with_objectives(suite, ["time", "energy", "weighted:0.250"])
+    assert len(swept.runs) == 3 * len(suite.runs)
+    assert [r.config.objective for r in swept.runs[:3]] == ["time", "energy", "weighted:0.25"]
+    assert len({r.instance_key for r in swept.runs if r.map == suite.runs[0].map}) == 1
+    with pytest.raises(SuiteError, match="did you mean 'time'"):
+        with_objectives(suite, ["tme"])
+    with pytest.raises(SuiteError, match=r"W in \[0, 1\]"):
+        with_objectives(suite, ["weighted:1.5"])
+
+
+def test_bad_power_values_name_the_key(tmp_path):
+    from htetran_opt.errors import RobotConfigError
+
+    for key, value in (("servo_hold_W", -1.0), ("turn_mu", "nan"), ("drive_efficiency", 1.5)):
+        f = tmp_path / f"{key}.toml"
+        f.write_text(f"[power]\n{key} = {value}\n")
+        with pytest.raises(RobotConfigError, match=f"power.{key}"):
+            load_robot(f)

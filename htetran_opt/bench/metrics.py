@@ -27,6 +27,9 @@ def trajectory_metrics(plan, mode: str = "sequential",
         "energy_transformation_J": tot["transformation_J"],
         "energy_orientation_J": tot["orientation_J"],
         "time_s": tot["time_s"],
+        # energy without idle: what the plans differ by (idle is idle power x time)
+        "motion_energy_J": tot["motion_energy_J"],
+        "idle_J": tot["idle_J"],
     }
 
 

@@ -4,8 +4,10 @@ A run is Pareto-optimal when no other successful run on the same instance (map a
 is at least as good in every objective and strictly better in one (all minimised). The
 objectives are, in order of preference:
 
-* maps with trajectory reports: trajectory energy [J], trajectory time [s], compute time [s]
-  (flag ``pareto``) and energy, time alone (``pareto_et``, free of wall-clock noise);
+* maps with trajectory reports: motion energy [J] (trajectory energy without idle, which is
+  idle power x time), trajectory time [s], compute time [s] (flag ``pareto``) and motion
+  energy, time alone (``pareto_et``, free of wall-clock noise); rows without a motion energy
+  use the trajectory energy;
 * maps without them (motion unavailable): cost weight, compute time — said in
   ``pareto_objectives``;
 * TSPLIB files: tour cost, compute time (``pareto_et``: cost alone, i.e. the best tours).
@@ -37,6 +39,9 @@ def objectives(row: dict) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """(objectives of ``pareto``, objectives of ``pareto_et``) for a row."""
     if row.get("tiling") is None:  # TSPLIB
         return ("cost", "compute_time_s"), ("cost",)
+    if _num(row.get("motion_energy_J")) is not None and _num(row.get("time_s")) is not None:
+        return (("motion_energy_J", "time_s", "compute_time_s"),
+                ("motion_energy_J", "time_s"))
     if _num(row.get("energy_J")) is not None and _num(row.get("time_s")) is not None:
         return ("energy_J", "time_s", "compute_time_s"), ("energy_J", "time_s")
     return ("cost", "compute_time_s"), ("cost",)
@@ -86,12 +91,13 @@ def mean_sd(values: Sequence[float]) -> tuple[float, float] | None:
 
 
 def aggregate(rows: list[dict], keys: Sequence[str]) -> list[dict]:
-    """One record per (suite, map, solver) in first-seen order: per key its mean and sd over
+    """One record per (suite, map, label: the solver and its objective) in first-seen order
+    (``solver`` holds the label): per key its mean and sd over
     the successful seeds, ``ok``/``runs`` counts, ``pareto`` (seeds where the run was
     Pareto-optimal) and the errors of failed runs."""
     out: dict[tuple, dict] = {}
     for row in rows:
-        k = (row["suite"], row["map"], row["solver"])
+        k = (row["suite"], row["map"], row.get("label") or row["solver"])
         rec = out.setdefault(k, {"suite": k[0], "map": k[1], "solver": k[2], "runs": 0,
                                  "ok": 0, "pareto": 0, "pareto_et": 0, "errors": [],
                                  "_rows": [], "n": None, "bound_source": set()})

@@ -14,7 +14,8 @@ from htetran_opt.bench.runner import COLUMNS, safe_name
 
 MAP_KEYS = ("path_length_m", "cost", "cost_translation", "cost_transformation",
             "cost_orientation", "compute_time_s", "gap", "energy_J", "energy_translation_J",
-            "energy_transformation_J", "energy_orientation_J", "time_s", "uncovered_share")
+            "energy_transformation_J", "energy_orientation_J", "time_s", "uncovered_share",
+            "motion_energy_J")
 TSP_KEYS = ("cost", "compute_time_s", "gap")
 
 
@@ -172,12 +173,13 @@ def _map_tables(m, recs, has_energy, ns=()) -> list[str]:
                    f"{_fmt(r['gap'], 2, 100.0)} | {r['bound_source'] or '–'} |")
     out += ["", "Table 4 layout — trajectory energy and travel time", "",
             "| method | cost weight (kg·m) | energy (J) | translation (J) | transformation (J) "
-            "| orientation (J) | travel time (s) | Pareto |",
-            "|---|---|---|---|---|---|---|---|"]
+            "| orientation (J) | motion energy (J) | travel time (s) | Pareto |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
         out.append(f"| {r['solver']}{_status(r)} | {_fmt(r['cost'])} | {_fmt(r['energy_J'])} | "
                    f"{_fmt(r['energy_translation_J'])} | {_fmt(r['energy_transformation_J'])} | "
-                   f"{_fmt(r['energy_orientation_J'])} | {_fmt(r['time_s'], 1)} | "
+                   f"{_fmt(r['energy_orientation_J'])} | {_fmt(r.get('motion_energy_J'))} | "
+                   f"{_fmt(r['time_s'], 1)} | "
                    f"{_pareto_cell(r)} |")
     out.append("")
     return out
@@ -251,7 +253,8 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     maps = list(dict.fromkeys(r["map"] for r in rows))
     cols = max(1, len(maps))
     fig, axes = plt.subplots(2, cols, figsize=(4.4 * cols, 7.4), squeeze=False)
-    solver_names = list(dict.fromkeys(r["solver"] for r in rows))
+    label = {id(r): r.get("label") or r["solver"] for r in rows}
+    solver_names = list(dict.fromkeys(label[id(r)] for r in rows))
     cmap = plt.get_cmap("tab10" if len(solver_names) <= 10 else "tab20")
     colour = {s: cmap(i % cmap.N) for i, s in enumerate(solver_names)}
     marker = {s: MARKERS[i % len(MARKERS)] for i, s in enumerate(solver_names)}
@@ -260,13 +263,16 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
         top, zoom = axes[0, k], axes[1, k]
         mine = [r for r in ok if r["map"] == m]
         energy = bool(mine) and all(_num(r.get("energy_J")) is not None for r in mine)
-        xk, yk = ("time_s", "energy_J") if energy else ("compute_time_s", "cost")
-        xl, yl = (("trajectory time [s]", "trajectory energy [J]") if energy else
+        motion = energy and all(_num(r.get("motion_energy_J")) is not None for r in mine)
+        xk, yk = ("time_s", "motion_energy_J" if motion else "energy_J") if energy else (
+            "compute_time_s", "cost")
+        xl, yl = (("trajectory time [s]", "motion energy [J] (idle excluded)" if motion else
+                   "trajectory energy [J]") if energy else
                   ("compute time [s]", "cost" if mine and mine[0].get("tiling") in (None, "")
                    else "cost weight [kg·m]"))
         runs, means = {}, []
         for s in solver_names:
-            pts = [(_num(r[xk]), _num(r[yk])) for r in mine if r["solver"] == s]
+            pts = [(_num(r[xk]), _num(r[yk])) for r in mine if label[id(r)] == s]
             pts = [p for p in pts if None not in p]
             if pts:
                 runs[s] = pts
@@ -336,4 +342,4 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
 
 
 def plan_png_name(row: dict) -> str:
-    return f"plans/{safe_name(row['map'])}__{safe_name(row['solver'])}.png"
+    return f"plans/{safe_name(row['map'])}__{safe_name(row.get('label') or row['solver'])}.png"

@@ -41,14 +41,15 @@ from htetran_opt.bench.suites import GENERATORS, Config, RunSpec, Suite
 
 #: CSV columns, in order (see the README, "Benchmarks").
 COLUMNS = (
-    "run", "suite", "map", "map_source", "seed", "solver", "options", "effective_options",
+    "run", "suite", "map", "map_source", "seed", "solver", "objective", "label", "options",
+    "effective_options",
     "time_limit_s", "profile",
     "tiling", "tiling_time_limit_s", "tiling_seed", "travel", "closed", "robot", "motion",
     "status", "error",
     "n", "regions", "uncovered_share", "tiling_id",
     "cost", "cost_translation", "cost_transformation", "cost_orientation",
     "energy_J", "energy_translation_J", "energy_transformation_J", "energy_orientation_J",
-    "time_s", "path_length_m",
+    "time_s", "motion_energy_J", "idle_J", "path_length_m",
     "compute_time_s", "tiling_time_s", "tiling_capped", "motion_time_s",
     "solver_status", "tour_cost", "lower_bound", "bound_source", "gap",
     "pareto", "pareto_et", "pareto_objectives", "plan_png",
@@ -157,11 +158,18 @@ def bound_task(run: RunSpec, instance: Instance) -> Bound:
         return Bound(error=_err(exc))
 
 
+def run_label(solver: str, objective: str | None) -> str:
+    """How tables and plots name a run: the solver, and the objective unless the default."""
+    return solver if objective in (None, "cost-weight") else f"{solver} [{objective}]"
+
+
 def base_row(suite_name: str, run: RunSpec) -> dict:
     c = run.config
     return {
         "run": run.index, "suite": suite_name, "map": run.map.label,
         "map_source": run.map.source, "seed": run.seed, "solver": c.solver,
+        "objective": c.objective if run.map.kind == "map" else None,
+        "label": run_label(c.solver, c.objective if run.map.kind == "map" else None),
         "options": c.options_json(), "time_limit_s": c.time_limit,
         "profile": c.profile if run.map.kind == "map" else None,
         "tiling": c.tiling if run.map.kind == "map" else None,
@@ -258,7 +266,7 @@ def first_seed_runs(suite: Suite) -> set[int]:
     """The runs whose plan.png is drawn: the first seed of every map × solver."""
     first: dict[tuple, int] = {}
     for r in suite.runs:
-        k = (r.map.label, r.config.solver)
+        k = (r.map.label, r.config.solver, r.config.objective)
         if k not in first or r.seed < suite.runs[first[k]].seed:
             first[k] = r.index
     return set(first.values())

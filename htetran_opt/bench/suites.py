@@ -19,14 +19,15 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 import solvers
 from htetran_opt.errors import HtetranError
+from htetran_opt.limits import MAX_BENCH_SEEDS
 from htetran_opt.maps.builtin import DEFAULT_MAPS
-from htetran_opt.planning.params import ParamsError, PlanParams
+from htetran_opt.planning.params import ParamsError, PlanParams, check_objective
 from htetran_opt.planning.params import check_solver as _check_solver_name
 
 PAPER_MAPS = ("scenario1", "scenario2")  # "testbed" is the scenario1 room: not run twice
@@ -195,7 +196,13 @@ def seed_list(value, where: str) -> list[int]:
     if isinstance(value, int):
         if value < 1:
             raise SuiteError(f"{where}: expected at least 1 seed, got {value}")
+        if value > MAX_BENCH_SEEDS:
+            raise SuiteError(f"{where}: {value:,} seeds is above the limit of "
+                             f"{MAX_BENCH_SEEDS:,}")
         return list(range(value))
+    if isinstance(value, list) and len(value) > MAX_BENCH_SEEDS:
+        raise SuiteError(f"{where}: {len(value):,} seeds is above the limit of "
+                         f"{MAX_BENCH_SEEDS:,}")
     if isinstance(value, list) and value and all(
             isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in value):
         if len(set(value)) != len(value):
@@ -321,6 +328,9 @@ def paper_sweep_options() -> dict[str, dict]:
 def tsplib_maps(folder: str | Path, max_n: int, where: str) -> list[MapSpec]:
     from solvers.tsplib import read_tsplib
 
+    if isinstance(max_n, bool) or not isinstance(max_n, int) or max_n < 2:
+        raise SuiteError(f"{where}: the largest TSPLIB dimension (--max-n) must be an "
+                         f"integer >= 2, got {max_n!r}")
     folder = Path(folder)
     if not folder.is_dir():
         raise SuiteError(f"{where}: {folder}: no such folder")
@@ -350,3 +360,30 @@ def _tsplib_dimension(path: Path) -> int | None:
     except (OSError, ValueError, UnicodeDecodeError):
         return None
     return None
+
+
+def with_objectives(suite: Suite, objectives: list[str]) -> Suite:
+    """The suite with every run repeated under each objective (``plan --objective`` names,
+    e.g. ``time,energy,weighted:0.25``), map x solver x objective x seed; the runs of a map
+    and seed still share one tiling. TSPLIB suites have no objectives but the tour cost."""
+    if suite.kind != "maps":
+        raise SuiteError("--objectives: only suites of maps have objectives (TSPLIB files are "
+                         "toured on their own costs)")
+    names = []
+    for o in objectives:
+        try:
+            names.append(check_objective(o.strip()))
+        except ParamsError as exc:
+            raise SuiteError(f"--objectives: {exc.reason}") from None
+    if not names:
+        raise SuiteError("--objectives: expected at least one objective name")
+    runs: list[RunSpec] = []
+    groups: dict[tuple, list[RunSpec]] = {}
+    for r in suite.runs:  # keep the suite's map x solver order, objectives inside it
+        groups.setdefault((r.map.label, r.config.solver, r.config.options), []).append(r)
+    for members in groups.values():
+        for name in dict.fromkeys(names):
+            for r in members:
+                runs.append(RunSpec(len(runs), r.map, r.seed, replace(r.config, objective=name)))
+    notes = (*suite.notes, f"objectives: {', '.join(dict.fromkeys(names))}")
+    return Suite(suite.name, suite.kind, tuple(runs), suite.source, notes)

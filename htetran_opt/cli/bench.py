@@ -25,6 +25,10 @@ def add_parser(subparsers) -> None:
                    help="paper (default), generated, tsplib:DIR, or a suite .toml file")
     p.add_argument("--solvers", default=None,
                    help="comma-separated solvers or chains (default: the suite's)")
+    p.add_argument("--objectives", default=None, metavar="NAMES",
+                   help="comma-separated objectives to run every solver under (cost-weight, "
+                        "time, energy, weighted:W; e.g. time,energy,weighted:0.25): the "
+                        "energy-time front (default: the suite's, cost-weight)")
     p.add_argument("--seeds", type=int, default=None,
                    help="seeds 0..N-1 (default: the suite's; built-in suites 3)")
     p.add_argument("--time-limit", type=float, default=None,
@@ -88,6 +92,10 @@ def run(args) -> int:
                       tiling_seed=("default" if args.tiling_seed is None else
                                    tiling_seed_value(args.tiling_seed, "--tiling-seed")))
         suite = resolve_suite(args.suite, **kw)
+        if args.objectives is not None:
+            from htetran_opt.bench.suites import with_objectives
+
+            suite = with_objectives(suite, args.objectives.split(","))
         command = "htetran-opt " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
             if sys.argv and sys.argv[0].endswith("htetran-opt") else None
         command = getattr(args, "command_line", None) or command
