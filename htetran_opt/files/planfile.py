@@ -33,6 +33,7 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
         "morphologies": list(MORPHOLOGIES),
         "profile": plan.profile,
         "solver": plan.solver,
+        "objective": plan.params.objective,  # what the tour minimised
         "seed": plan.seed,
         "closed": plan.closed,
         "tiles": [
