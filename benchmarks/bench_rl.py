@@ -45,12 +45,16 @@ BASELINES = [  # (label, solver, time limit, options)
     ("spiral", "spiral", None, {}),
     ("nearest+oropt", "nearest+oropt", None, {}),
 ]
-RL = [
+RL = [  # (label, solver, options); --weights replaces the weights of the rl-ppo rows only
     ("rl greedy", "rl-ppo", {"decode": "greedy", "augment": False}),
     ("rl sample", "rl-ppo", {"decode": "sample", "samples": 16, "augment": False}),
     ("rl sample+aug", "rl-ppo", {"decode": "sample", "samples": 16, "augment": True}),
     ("rl multistart+aug", "rl-ppo", {"decode": "multistart", "augment": True}),
     ("rl sample+aug +oropt", "rl-ppo+oropt", {"decode": "sample", "samples": 16,
+                                              "augment": True}),
+    ("rl short run sample+aug", "rl-ppo", {"weights": "benchmarks/weights/rl_ppo_short.pt"}),
+    ("rl-ppo-pure greedy", "rl-ppo-pure", {}),
+    ("rl-ppo-pure sample+aug", "rl-ppo-pure", {"decode": "sample", "samples": 16,
                                               "augment": True}),
 ]
 
@@ -67,7 +71,7 @@ def run_one(p: Problem, solver: str, limit, opts) -> dict:
 
 
 def baselines(sizes, cache: dict, model, exact_max: int, exact_limit: float,
-              exact_workers: int):
+              exact_workers: int, base_labels=tuple(b[0] for b in BASELINES)):
     exact_opts = {"workers": exact_workers}
     for n, count in sizes:
         rows = cache.setdefault(str(n), [])
@@ -85,22 +89,26 @@ def baselines(sizes, cache: dict, model, exact_max: int, exact_limit: float,
             if n <= exact_max:
                 row["exact"] = run_one(p, "exact", exact_limit, exact_opts)
             for label, solver, limit, opts in BASELINES:
-                row[label] = run_one(p, solver, limit, opts)
+                if label in base_labels:
+                    row[label] = run_one(p, solver, limit, opts)
             rows.append(row)
             print(f"n={n} #{i}: " + ", ".join(f"{k} {v['cost']:.2f}" for k, v in row.items()),
                   file=sys.stderr, flush=True)
             yield
 
 
-def rl_runs(sizes, cache, model, weights) -> dict:
+def rl_runs(sizes, cache, model, weights, labels) -> dict:
     out = {}
     for n, count in sizes:
         rows = []
         for i in range(count):
             p = instance(n, i, model)
             extra = {} if weights is None else {"weights": weights}
-            rows.append({label: run_one(p, solver, None, opts | extra)
-                         for label, solver, opts in RL})
+            rows.append({label: run_one(p, solver, None,
+                                        opts | (extra if solver.startswith("rl-ppo")
+                                                and solver != "rl-ppo-pure"
+                                                and "weights" not in opts else {}))
+                         for label, solver, opts in RL if label in labels})
             print(f"n={n} #{i}: " + ", ".join(f"{k} {v['cost']:.2f}"
                                               for k, v in rows[-1].items()),
                   file=sys.stderr, flush=True)
@@ -147,19 +155,29 @@ def main(argv=None) -> int:
     ap.add_argument("--exact-max", type=int, default=50, help="largest n given to exact")
     ap.add_argument("--exact-limit", type=float, default=60.0, help="exact time limit [s]")
     ap.add_argument("--exact-workers", type=int, default=2, help="exact's CP-SAT workers")
+    ap.add_argument("--baselines", default=",".join(b[0] for b in BASELINES),
+                    help="baseline labels to run (comma-separated; default all)")
+    ap.add_argument("--rl", default=",".join(r[0] for r in RL),
+                    help="RL rows to run (labels, comma-separated; default all)")
     args = ap.parse_args(argv)
+    base_labels = tuple(v.strip() for v in args.baselines.split(",") if v.strip())
+    rl_labels = tuple(v.strip() for v in args.rl.split(",") if v.strip())
+    unknown = sorted(set(base_labels) - {b[0] for b in BASELINES}
+                     | set(rl_labels) - {r[0] for r in RL})
+    if unknown:
+        ap.error(f"unknown labels: {', '.join(unknown)}")
     sizes = [tuple(int(v) for v in s.split(":")) for s in args.sizes.split(",")]
     model = EnergyModel.build(load_robot(), "paper")
     cache_path = Path(args.cache)
     cache = json.loads(cache_path.read_text()) if cache_path.is_file() else {}
     t0 = time.perf_counter()
     for _ in baselines(sizes, cache, model, args.exact_max, args.exact_limit,
-                       args.exact_workers):
+                       args.exact_workers, base_labels):
         cache_path.parent.mkdir(parents=True, exist_ok=True)
         cache_path.write_text(json.dumps(cache))
     if args.part == "baselines":
         return 0
-    rl = rl_runs(sizes, cache, model, args.weights)
+    rl = rl_runs(sizes, cache, model, args.weights, rl_labels)
     cmd = "python benchmarks/bench_rl.py " + " ".join(argv if argv is not None else sys.argv[1:])
     head = [
         "# rl-ppo benchmark",
