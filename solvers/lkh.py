@@ -96,12 +96,12 @@ def lkh(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generato
             max_trials = _LARGE_TRIALS
     if max_trials is not None:
         params += f"MAX_TRIALS = {int(max_trials)}\n"
+    text = lkh_problem_text(sc.ints, cf.symmetric)
     limit = None if time_limit is None else min(float(time_limit), _MAX_LIMIT_S)
-    if limit is not None:
+    if limit is not None:  # what is left once the matrix text is written, less LKH's reading
         used = time.perf_counter() - t_start
         search = max(0.01, 0.8 * limit - used - _preprocess_estimate(m))
         params += f"TOTAL_TIME_LIMIT = {search:.3f}\nTIME_LIMIT = {search:.3f}\n"
-    text = lkh_problem_text(sc.ints, cf.symmetric)
     note = (f"{sc.describe(m)}; {'no subgradient ascent, ' if large else ''}"
             f"MAX_TRIALS {max_trials if max_trials is not None else 'LKH default'}")
     if not isolate:
@@ -120,9 +120,10 @@ def lkh(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generato
                 capture_output=True, text=True, timeout=timeout, check=False, env=env)
         except subprocess.TimeoutExpired:
             return Outcome((), Status.FAILED,
-                           message=f"LKH did not finish {timeout - limit:.0f} s after the "
-                                   f"{limit:g} s time limit on {m} nodes and was stopped; "
-                                   f"give it more time")
+                           message=f"LKH was stopped after {time.perf_counter() - t_start:.0f} "
+                                   f"s, past its {limit:g} s time limit on {m} nodes (reading "
+                                   f"the matrix and building candidates took too long); give "
+                                   f"it more time")
         lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("TOUR ")]
         if proc.returncode != 0 or not lines:
             tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
