@@ -39,6 +39,8 @@ _KEYS = {
 }
 _COORD_TYPES = {"EUC_2D": 2, "EUC_3D": 3, "CEIL_2D": 2, "MAN_2D": 2, "MAX_2D": 2,
                 "ATT": 2, "GEO": 2}
+#: the most nodes a file may have: its dense n x n cost matrix takes n^2 x 8 bytes (200 MB)
+MAX_DIMENSION = 5_000
 _FORMATS = {"FULL_MATRIX", "UPPER_ROW", "LOWER_ROW", "UPPER_DIAG_ROW", "LOWER_DIAG_ROW",
             "UPPER_COL", "LOWER_COL", "UPPER_DIAG_COL", "LOWER_DIAG_COL"}
 
@@ -173,6 +175,14 @@ def parse_tsplib(text: str, source: str = "<string>") -> TSPLIBInstance | tuple[
             f"{source}: DIMENSION {header['DIMENSION']!r} is not an integer") from None
     if n < 1:
         raise TSPLIBError(f"{source}: DIMENSION must be >= 1, got {n}")
+    if n > MAX_DIMENSION:
+        raise TSPLIBError(f"{source}: DIMENSION {n:,} is above the limit of {MAX_DIMENSION:,} "
+                          "nodes (the cost matrix is dense)")
+    fixed = [t for _, toks in sections.get("FIXED_EDGES_SECTION", ()) for t in toks if t != "-1"]
+    if fixed:
+        line = sections["FIXED_EDGES_SECTION"][0][0]
+        raise fail(line, "FIXED_EDGES_SECTION is not supported: its edges would be ignored "
+                         "(remove the section or fix the edges with large costs)")
 
     if kind == "TOUR":
         if "TOUR_SECTION" not in sections:

@@ -542,3 +542,53 @@ def test_train_resume_refuses_settings_it_would_ignore(tmp_path):
     rc, _, err = _train(tmp_path, "--out", "ck2.pt", "--resume", "ck.pt", "--set", "hidden=64")
     assert_one_line_error(rc, err, "--set hidden=64", "keeps the settings of its checkpoint")
     assert not (tmp_path / "ck2.pt").exists()
+
+
+# --- classes 5 and 13: benchmark suites and TSPLIB files ---------------------------------------
+
+def _bench(capsys, tmp_path, *args):
+    from htetran_opt.cli.main import main
+
+    code = main(["bench", *map(str, args), "--out", str(tmp_path / "out"), "--quiet"])
+    return code, capsys.readouterr().err.strip().splitlines()
+
+
+@pytest.mark.parametrize("suite, message", [
+    ('maps = ["scenario1"]\nsolvers = ["zigzag"]\nseeds = 100000000\n',
+     "seeds: 100,000,000 seeds is above the limit of 1,000"),
+    ('maps = ["scenario1"]\nsolvers = ["zigzag"]\n[options.zigzg]\nthreshold_m = 1\n',
+     "options.zigzg: 'zigzg' is not a solver of this suite"),
+])
+def test_bad_suite_values_are_one_line(tmp_path, capsys, suite, message):
+    (tmp_path / "s.toml").write_text(suite)
+    code, err = _bench(capsys, tmp_path, "--suite", tmp_path / "s.toml")
+    assert code == 2 and len(err) == 1 and message in err[0], err
+
+
+def test_bench_negative_max_n(tmp_path, capsys):
+    (tmp_path / "a.tsp").write_text("NAME: a\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                                    "NODE_COORD_SECTION\n1 0 0\n2 0 3\n3 4 0\nEOF\n")
+    code, err = _bench(capsys, tmp_path, "--suite", f"tsplib:{tmp_path}", "--max-n", -1)
+    assert code == 2 and len(err) == 1 and "--max-n" in err[0] and "-1" in err[0], err
+
+
+@pytest.mark.parametrize("text, message", [
+    ("NAME: big\nTYPE: TSP\nDIMENSION: 1000000000000\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+     "NODE_COORD_SECTION\n1 0 0\nEOF\n", "DIMENSION 1,000,000,000,000 is above the limit"),
+    ("NAME: f\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n"
+     "1 0 0\n2 0 3\n3 4 0\nFIXED_EDGES_SECTION\n1 2\n-1\nEOF\n",
+     "FIXED_EDGES_SECTION is not supported"),
+])
+def test_tsplib_files_that_cannot_be_honoured(tmp_path, text, message):
+    (tmp_path / "x.tsp").write_text(text)
+    rc, _, err = cli("tsp", tmp_path / "x.tsp", "--solver", "nearest")
+    assert_one_line_error(rc, err, "x.tsp", message)
+
+
+def test_tsplib_empty_fixed_edges_section_is_fine(tmp_path):
+    from solvers.tsplib import read_tsplib
+
+    (tmp_path / "x.tsp").write_text("NAME: f\nTYPE: TSP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EUC_2D\n"
+                                    "NODE_COORD_SECTION\n1 0 0\n2 0 3\n3 4 0\n"
+                                    "FIXED_EDGES_SECTION\n-1\nEOF\n")
+    assert read_tsplib(tmp_path / "x.tsp").problem.cost[0, 1] == 3.0

@@ -96,6 +96,7 @@ def load_suite_file(path: str | Path, *, solver_names: list[str] | None = None,
         if "options" in g:  # per-solver option tables merge with the top-level ones
             merged["options"] = {**top.get("options", {}), **g["options"]}
         specs.append((merged, k + 1))
+    _check_option_names(where, top, groups, [spec for spec, _ in specs])
     runs: list[RunSpec] = []
     for spec, gi in specs:
         spec = {**spec, **overrides}
@@ -104,6 +105,23 @@ def load_suite_file(path: str | Path, *, solver_names: list[str] | None = None,
     if not runs:
         raise SuiteError(f"{where}: the suite has no runs")
     return Suite(name, kind, tuple(runs), where)
+
+
+def _check_option_names(where: str, top: dict, groups: list[dict], specs: list[dict]) -> None:
+    """Every [options.NAME] table must name a solver (or a chain stage) the suite runs: a
+    misspelt name would be ignored silently."""
+    used = set()
+    for spec in specs:
+        names = spec.get("solvers")
+        for s in [names] if isinstance(names, str) else (names if isinstance(names, list) else []):
+            if isinstance(s, str):
+                used.add(s)
+                used.update(stage.strip() for stage in s.split("+"))
+    for table in [top.get("options")] + [g.get("options") for g in groups]:
+        for name in table if isinstance(table, dict) else ():
+            if name not in used:
+                raise SuiteError(f"{where}: options.{name}: {name!r} is not a solver of this "
+                                 f"suite (its solvers: {', '.join(sorted(used)) or 'none'})")
 
 
 def _expand_spec(spec: dict, where: str, base_dir: Path, kind: str, start: int) -> list[RunSpec]:
