@@ -93,3 +93,22 @@ def test_animation_moves_the_blocks(room, tmp_path):
     assert np.abs(frames[0] - frames[1]).sum() > 0  # the robot moved
     with pytest.raises(Exception, match="GIF"):
         animate_plan(doc, motion, tmp_path / "plan.mp4")
+
+
+def test_animate_command(tmp_path, capsys):
+    from htetran_opt.cli import main
+
+    (tmp_path / "m.txt").write_text(ROOM)
+    out = tmp_path / "o"
+    assert main(["plan", str(tmp_path / "m.txt"), "--tiling", "backtrack", "--out", str(out),
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["animate", str(out), "--frames", "8", "--dpi", "40", "--quiet"]) == 0
+    assert "in 8 frames" in capsys.readouterr().out
+    assert Image.open(out / "plan.gif").n_frames == 8
+    for argv, message in ((["animate", str(out), "--out", "a.mp4"], "is a GIF"),
+                          (["animate", str(out), "--frames", "1"], "--frames must be"),
+                          (["animate", str(tmp_path / "nowhere")], "cannot read plan file")):
+        assert main(argv + ["--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1 and "Traceback" not in err

@@ -129,6 +129,11 @@ def test_mission_steps_through_every_tile(planned):
             last = np.array([joints[-1][n] for n in m["joint_names"]])
             assert np.allclose(last, np.array([s["joints"][n] for n in m["joint_names"]]))
     assert t == pytest.approx(region["duration_s"], abs=1e-4)
+    # the plan's per-move motion records ride along, where the plan has them
+    records = {(r["from"], r["to"]): r for r in doc.get("moves", [])}
+    for st in steps[1:]:
+        key = (st["move"]["from_tile"], st["tile"])
+        assert st["move"].get("motion_record") == records.get(key)
 
 
 def test_export_rewrites_the_bag_in_the_other_storage(planned, tmp_path):

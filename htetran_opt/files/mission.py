@@ -16,8 +16,9 @@ its start time and duration:
 A Nav2 waypoint follower plus a FollowJointTrajectory client runs it step by step: for each
 action send a pose goal (``rotate``, ``drive``) or a joint goal (``reconfigure``), or both
 (``blended``), and wait for it. A closed tour ends with a ``return`` step back to the first
-tile. Where plan.json holds per-move motion records (``trajectory.moves``), each step carries
-its record unchanged under ``motion_record``.
+tile. Where plan.json holds per-move motion records (``moves``: method, cost, length,
+clearance and the planned parts), each step carries its record unchanged under
+``motion_record``; older plans without them give the same steps without it.
 """
 
 from __future__ import annotations
@@ -40,9 +41,12 @@ def _joints(q, names, zero) -> dict:
 
 
 def _move_records(doc: dict) -> dict:
-    """H2's per-move motion records of plan.json, by (from, to), where the plan has them."""
-    traj = doc.get("trajectory") if isinstance(doc, dict) else None
-    moves = traj.get("moves") if isinstance(traj, dict) else None
+    """plan.json's per-move motion records (``moves[]``, or ``trajectory.moves[]``), by
+    (from, to), where the plan has them; anything malformed is left out."""
+    moves = doc.get("moves") if isinstance(doc, dict) else None
+    if not isinstance(moves, list):
+        traj = doc.get("trajectory") if isinstance(doc, dict) else None
+        moves = traj.get("moves") if isinstance(traj, dict) else None
     out = {}
     for m in moves if isinstance(moves, list) else []:
         if isinstance(m, dict) and isinstance(m.get("from"), int) and isinstance(m.get("to"), int):
