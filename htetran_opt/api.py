@@ -114,11 +114,12 @@ def save(plan: pipeline.Plan, out_dir: str | Path = "plan_out", *,
             math.isfinite(rate_hz) and rate_hz > 0):
         raise HtetranError(f"rate_hz: expected a sample rate > 0 Hz, got {rate_hz!r}")
     traj = motion(plan) if trajectory is None else trajectory
-    files = export_writers(traj, formats, rate_hz, frame=frame_of(plan.workspace))
+    files = export_writers(traj, formats, rate_hz, frame=frame_of(plan.workspace),
+                           doc=lambda: doc, ros=plan.robot.ros)  # doc: built just below
     doc = plan_to_dict(plan, traj, export_files=list(files) if files else None,
                        export_rate_hz=rate_hz if files else None)
     writers = {"plan.json": lambda p: p.write_text(json.dumps(doc, indent=1))}
     if picture:
-        writers["plan.png"] = lambda p: render_plan(plan, p)
+        writers["plan.png"] = lambda p: render_plan(plan, p, motion=traj)
     writers.update(files)
     return write_all(out_dir, writers, remove=stale_outputs(out_dir, writers))

@@ -2,8 +2,9 @@
 
 Also the trajectory options and writers that ``htetran-opt plan --export`` shares: formats
 ``csv``, ``json`` and ``rosbag`` go to ``trajectory.csv``, ``trajectory.json`` and the ROS 2
-bag folder ``trajectory.bag`` (the first, largest region tour; further regions get
-``trajectory_region<R>.<ext>``), written into the output folder all at once.
+bag folder ``trajectory_bag`` with ``mission.yaml`` (the first, largest region tour; further
+regions get ``trajectory_region<R>.csv``, ``.json``, ``_bag``), written into the output folder
+all at once.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.outdir import write_all
+from htetran_opt.files.ros_files import BAG_STORAGES
 from htetran_opt.files.frames import frame_of_doc
 from htetran_opt.files.trajectory_files import export_writers
 from htetran_opt.limits import MIN_SPEED
@@ -33,6 +35,9 @@ def add_motion_options(p, *, export_flag: str | None = "--export") -> None:
     p.add_argument("--mode", default="sequential", choices=MOTION_MODES,
                    help="sequential (default): shape change, turn, translation in turn (the "
                         "paper); blended: all at once where the swept footprint stays free")
+    p.add_argument("--bag-storage", default=None, choices=BAG_STORAGES,
+                   help="rosbag2 storage of the bag: mcap (ROS 2 Iron and later) or sqlite3 "
+                        "(Humble); default: ros.bag_storage of the robot file (mcap)")
     p.add_argument("--speed", type=float, default=1.0,
                    help="speed in (0, 1]: 1 (default) is time-optimal, less stretches every "
                         "phase")
@@ -128,7 +133,8 @@ def run(args) -> int:
     out = Path(args.out) if args.out is not None else Path(args.plan_json).parent
     progress("writing " + ", ".join(formats))
     written = write_all(out, export_writers(motion, formats, args.rate,
-                                            frame=frame_of_doc(doc)))
+                                            frame=frame_of_doc(doc), doc=doc, ros=robot.ros,
+                                            bag_storage=args.bag_storage))
     progress.finish()
     cost = doc.get("cost")
     ok = isinstance(cost, dict) and all(

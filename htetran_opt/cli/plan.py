@@ -107,10 +107,13 @@ def run(args) -> int:
     progress(f"trajectory ({params.motion})")
     motion = plan_motion(result, mode=params.motion, speed=params.speed)
     progress("writing plan.json, plan.png" + "".join(f", {f}" for f in args.export_formats))
-    files = export_writers(motion, args.export_formats, args.rate, frame=frame_of(ws))
+    # the bag's map and markers come from the plan document, built just below (doc is looked
+    # up when the files are written)
+    files = export_writers(motion, args.export_formats, args.rate, frame=frame_of(ws),
+                           doc=lambda: doc, ros=robot.ros, bag_storage=args.bag_storage)
     doc = plan_to_dict(result, motion, export_files=list(files) if files else None,
                        export_rate_hz=args.rate if files else None)
-    written = _write_outputs(args, result, doc, files)
+    written = _write_outputs(args, result, doc, files, motion=motion)
     progress.finish()
     if args.json:
         print(json.dumps(summary_dict(doc, written)))
@@ -136,10 +139,10 @@ def summary_dict(doc: dict, written) -> dict:
     }
 
 
-def _write_outputs(args, result, doc, extra=None):
+def _write_outputs(args, result, doc, extra=None, motion=None):
     writers = {
         "plan.json": lambda p: p.write_text(json.dumps(doc, indent=1)),
-        "plan.png": lambda p: render_plan(result, p),
+        "plan.png": lambda p: render_plan(result, p, motion=motion),  # the route as driven
         **(extra or {}),
     }
     # trajectory files of an earlier plan in the same folder go with the plan.json they belong to
