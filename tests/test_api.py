@@ -17,9 +17,14 @@ README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 def test_plan_by_name_is_the_pipeline_with_defaults(robot):
-    p = ht.plan("scenario2")
-    ref = pipeline.plan(ht.load_map("scenario2", robot.cell_size_m), robot, ht.PlanParams())
-    assert p.params == ht.PlanParams() and p.order == ref.order
+    assert ht.plan("scenario2").params == ht.PlanParams()
+    # the same plan as the pipeline's (deterministic choices: a wall-clock-limited default
+    # solver could differ between two runs on a loaded machine)
+    fixed = {"solver": "zigzag", "tiling": "backtrack"}
+    p = ht.plan("scenario2", **fixed)
+    ref = pipeline.plan(ht.load_map("scenario2", robot.cell_size_m), robot,
+                        ht.PlanParams(**fixed))
+    assert p.order == ref.order
     assert p.cost == ref.cost and isinstance(p.cost, ht.CostBreakdown)
     assert p.cost.total == pytest.approx(p.cost.translation + p.cost.transformation
                                          + p.cost.orientation)

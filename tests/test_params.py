@@ -52,8 +52,8 @@ def test_toml_round_trip_and_normalised_values(tmp_path):
     ({"seed": True}, "seed", "non-negative integer"),
     ({"closed": "yes"}, "closed", "true or false"),
     ({"pose_choice": 1}, "pose_choice", "true or false"),
-    ({"speed": 0}, "speed", "(0, 1]"),
-    ({"speed": 1.5}, "speed", "(0, 1]"),
+    ({"speed": 0}, "speed", "expected a number in"),
+    ({"speed": 1.5}, "speed", "expected a number in"),
     ({"options": [1, 2]}, "options", "table of solver options"),
 ])
 def test_bad_values_name_the_file_and_field(doc, field, words):
