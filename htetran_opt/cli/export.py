@@ -14,9 +14,9 @@ import sys
 from pathlib import Path
 
 from htetran_opt.errors import HtetranError
+from htetran_opt.files.frames import frame_of_doc
 from htetran_opt.files.outdir import write_all
 from htetran_opt.files.ros_files import BAG_STORAGES
-from htetran_opt.files.frames import frame_of_doc
 from htetran_opt.files.trajectory_files import export_writers
 from htetran_opt.limits import MIN_SPEED
 from htetran_opt.planning.params import EXPORT_FORMATS, MOTION_MODES
@@ -39,8 +39,8 @@ def add_motion_options(p, *, export_flag: str | None = "--export") -> None:
                    help="rosbag2 storage of the bag: mcap (ROS 2 Iron and later) or sqlite3 "
                         "(Humble); default: ros.bag_storage of the robot file (mcap)")
     p.add_argument("--speed", type=float, default=1.0,
-                   help="speed in (0, 1]: 1 (default) is time-optimal, less stretches every "
-                        "phase")
+                   help=f"speed in [{MIN_SPEED:g}, 1]: 1 (default) is time-optimal, less "
+                        "stretches every phase")
 
 
 def parse_formats(text: str | None, flag: str = "--export") -> list[str]:
