@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 from htetran_opt.errors import HtetranError
+from htetran_opt.planning.params import MOTION_MODES
 
 
 def add_parser(sub) -> None:
@@ -21,7 +22,7 @@ def add_parser(sub) -> None:
                    help="at most this many frames, spread evenly over the mission; a short "
                         "mission plays in real time (default 200)")
     p.add_argument("--dpi", type=float, default=80.0, help="resolution (default 80)")
-    p.add_argument("--mode", default=None, choices=("sequential", "blended"),
+    p.add_argument("--mode", default=None, choices=MOTION_MODES,
                    help="trajectory mode (default: the one plan.json records, else sequential)")
     p.add_argument("--speed", type=float, default=None,
                    help="speed in (0, 1] (default: the one plan.json records, else 1)")

@@ -27,7 +27,7 @@ from htetran_opt.model.robot import Robot
 from htetran_opt.motion.footprint import CONTACT_TOL_M, Footprint, blend_hits
 from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model, tile_poses
 
-MODES = ("sequential", "blended")
+MODES = tj.MODES  # declared once, by the trajectories package
 #: Sample rate [Hz] of the power-model integration behind the report.
 ENERGY_RATE_HZ = 100.0
 
