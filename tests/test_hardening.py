@@ -592,3 +592,59 @@ def test_tsplib_empty_fixed_edges_section_is_fine(tmp_path):
                                     "NODE_COORD_SECTION\n1 0 0\n2 0 3\n3 4 0\n"
                                     "FIXED_EDGES_SECTION\n-1\nEOF\n")
     assert read_tsplib(tmp_path / "x.tsp").problem.cost[0, 1] == 3.0
+
+
+# --- class 11: pose choice on a map where no tile fits ----------------------------------------
+
+def test_poses_on_a_map_with_no_tiles(tmp_path):
+    (tmp_path / "half.txt").write_text("L\n")  # two free wedges: no tile fits
+    rc, _, err = cli("plan", tmp_path / "half.txt", "--poses", "--out", tmp_path / "out",
+                     "--quiet")
+    assert rc == 0, err
+    doc = json.loads((tmp_path / "out" / "plan.json").read_text())
+    assert doc["tiles"] == [] and doc["free_wedges"] == 2
+
+
+# --- class 4: seeds beyond 31 bits -------------------------------------------------------------
+
+def test_seed32_is_deterministic_and_in_range():
+    from htetran_opt.limits import seed32
+
+    seeds = [0, 5, 2**31 - 1, 2**31, 2**63, 2**64 + 5, 10**40, -1]
+    mapped = [seed32(s) for s in seeds]
+    assert mapped[:3] == [0, 5, 2**31 - 1]  # seeds in range are kept
+    assert all(0 <= m < 2**31 for m in mapped)
+    assert mapped == [seed32(s) for s in seeds]
+    assert len(set(mapped[3:])) == len(mapped[3:])
+
+
+@pytest.mark.parametrize("tiling", ["cpsat", "coverage"])
+def test_huge_seeds_plan_deterministically(tmp_path, tiling):
+    (tmp_path / "room.txt").write_text("......\n......\n..#...\n......\n")  # 23 cells
+    docs = []
+    for k in range(2):
+        out = tmp_path / f"out{k}"
+        rc, _, err = cli("plan", tmp_path / "room.txt", "--tiling", tiling, "--seed",
+                         2**64 + 5, "--out", out, "--quiet")
+        assert rc == 0, err
+        doc = json.loads((out / "plan.json").read_text())
+        docs.append((doc["tiles"], doc["order"]))
+    assert docs[0] == docs[1]
+
+
+# --- class 5 (maps): workspaces beyond the size limits -----------------------------------------
+
+def test_oversized_text_and_array_maps_are_refused(tmp_path, robot):
+    from htetran_opt.maps.builtin import load_map
+
+    (tmp_path / "wide.txt").write_text(("." * 2100 + "\n") * 2000)
+    with pytest.raises(MapError, match=r"wide.txt: text map of 2100 x 2000 cells is 4,200,000"):
+        load_map(tmp_path / "wide.txt", robot.cell_size_m)
+    (tmp_path / "open.txt").write_text(("." * 200 + "\n") * 130)  # 104,000 free wedges
+    with pytest.raises(MapError, match=r"free space is 104,000 wedges, above the limit"):
+        load_map(tmp_path / "open.txt", robot.cell_size_m)
+    big = np.lib.format.open_memmap(tmp_path / "big.npy", mode="w+", dtype=np.uint8,
+                                    shape=(4100, 4000))
+    del big
+    with pytest.raises(MapError, match=r"big.npy: array of shape \(4100, 4000\)"):
+        load_map(tmp_path / "big.npy", robot.cell_size_m)

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from htetran_opt.errors import MapError
+from htetran_opt.limits import MAX_GRID_CELLS, check_size
 from htetran_opt.maps.ros import read_ros_map
 from htetran_opt.maps.workspace import Workspace, from_array, from_text
 
@@ -51,7 +52,10 @@ def load_map(spec: str | Path | None, cell_size_m: float, lattice="auto") -> Wor
     _lattice_fixed(lattice, path)
     if suffix == ".npy":
         try:
-            arr = np.load(path, allow_pickle=False)
+            arr = np.load(path, allow_pickle=False, mmap_mode="r")  # the header first
+            check_size(f"array of shape {arr.shape}", arr.size, 4 * MAX_GRID_CELLS,
+                       where=str(path), unit="values", error=MapError)
+            arr = np.array(arr)
         except (OSError, ValueError) as exc:
             raise MapError(f"{path}: not a readable .npy array ({exc})") from None
         return from_array(arr, cell_size_m, name=path.stem)

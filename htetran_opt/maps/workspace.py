@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from htetran_opt.errors import MapError
+from htetran_opt.limits import MAX_FREE_WEDGES, MAX_GRID_CELLS, check_size
 
 # Text-map characters -> blocked wedges (S, E, N, W). The four half cells are cut along a
 # diagonal; the letter draws the blocked corner: L lower-left, J lower-right, F upper-left,
@@ -126,6 +127,11 @@ class Workspace:
 def _require_free(ws: Workspace, where: str) -> Workspace:
     if ws.n_free == 0:
         raise MapError(f"{where}: the map has no free space")
+    ny, nx = ws.shape
+    check_size(f"lattice of {nx} x {ny} cells", nx * ny, MAX_GRID_CELLS, where=where,
+               unit="cells", error=MapError)
+    check_size("free space", ws.n_free, MAX_FREE_WEDGES, where=where, unit="wedges",
+               error=MapError)
     return ws
 
 
@@ -141,6 +147,8 @@ def from_text(text: str, cell_size_m: float, *, where: str = "<text>", origin=(0
         raise MapError(f"{where}: empty map")
     width = len(lines[0])
     ny = len(lines)
+    check_size(f"text map of {width} x {ny} cells", width * ny, MAX_GRID_CELLS, where=where,
+               unit="cells", error=MapError)
     free = np.zeros((ny, width, 4), dtype=bool)
     for row, line in enumerate(lines):
         if len(line) != width:

@@ -45,10 +45,12 @@ def alternatives(tiling: Tiling) -> tuple[Tiles, np.ndarray, np.ndarray]:
         base.append(len(rows) + opts.index(current))
         rows.extend(opts)
         owner.extend([t] * len(opts))
-    rows = np.array(rows)
+    # integer index arrays even when there are no tiles at all (a map nothing fits on)
+    rows = np.array(rows, dtype=np.int64)
+    owner = np.array(owner, dtype=np.int64)
     expanded = Tiling(ws, cand.morph[rows], cand.rot[rows], cand.offset[rows], cand.wedges[rows],
-                      tiling.uncovered, tiling.region[np.array(owner)], tiling.method)
-    return tiles_from_tiling(expanded), np.array(owner), np.array(base)
+                      tiling.uncovered, tiling.region[owner], tiling.method)
+    return tiles_from_tiling(expanded), owner, np.array(base, dtype=np.int64)
 
 
 def best_configs(model: EnergyModel, alt: Tiles, options: list[np.ndarray], order,
