@@ -7,7 +7,8 @@ Sections (``--parts``, comma-separated):
   the old default ``nearest+oropt`` against the optimum ``exact`` proves (``--exact-limit``).
 * ``exact``: ``exact`` alone on the structured energy-like ATSPs of ANCHORS.md
   (``instances.structured_atsp``): time to prove optimality.
-* ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget) against LKH (runs=1,
+* ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget) and ``ils`` alone (10 s,
+  in the same process, so without numba's start-up) against LKH (runs=1,
   size-chosen parameters, ``--lkh-limit`` s) and ``nearest+2opt+oropt``; gaps to the best tour
   found by any of them.
 * ``sparse``: 10,000-tile tilesets as sparse problems (16 candidates): ``auto`` (which runs
@@ -93,13 +94,14 @@ def part_large(sizes, seeds, lkh_limit) -> list[str]:
     out = ["## Large tilesets: `auto` (10 s budget) vs LKH and nearest+2opt+oropt", "",
            f"Gaps are to the best tour any of them found (LKH: runs=1, size-chosen parameters, "
            f"{lkh_limit:g} s).", "",
-           "| instance | n | best | auto gap | auto s | LKH gap | LKH s | n+2opt+oropt gap | "
-           "its s |", "|---|---|---|---|---|---|---|---|---|"]
+           "| instance | n | best | auto gap | auto s | ils 10 s gap | ils s | LKH gap | LKH s | "
+           "n+2opt+oropt gap | its s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for n in sizes:
         for seed in seeds:
             p = room_problem(n, seed)
             au, t_au = timed(p, "auto", seed=seed)
-            rows = {"auto": (au.cost, t_au)}
+            il, t_il = timed(p, "ils", seed=seed, time_limit=10.0)  # kernels loaded by auto
+            rows = {"auto": (au.cost, t_au), "ils": (il.cost, t_il)}
             if solvers.SPECS["lkh"].installed:
                 try:
                     lk, t_lk = timed(p, "lkh", runs=1, time_limit=lkh_limit, seed=seed)
@@ -110,7 +112,7 @@ def part_large(sizes, seeds, lkh_limit) -> list[str]:
             rows["ls"] = (ls.cost, t_ls)
             best = min(c for c, _ in rows.values())
             cells = []
-            for key in ("auto", "lkh", "ls"):
+            for key in ("auto", "ils", "lkh", "ls"):
                 c, t = rows.get(key, (None, None))
                 cells += ["n/a", "n/a"] if c is None else [pct(c, best), f"{t:.1f}"]
             out.append(f"| {p.name} | {n} | {best:.6g} | " + " | ".join(cells) + " |")
