@@ -226,6 +226,17 @@ def test_interrupt_during_a_cpp_solver(earlier_plan, tmp_path, solver, sig):
     _assert_interrupted(*_interrupt(argv, "tour region", sig), sig, out, before)
 
 
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_stops_a_bench_on_a_process_pool(tmp_path, sig):
+    out = tmp_path / "bench"
+    out.mkdir()
+    (out / "pareto.csv").write_text("earlier results\n")
+    before = _snapshot(out)
+    argv = ["bench", "--suite", "generated", "--sizes", "20,50", "--seeds", "3", "--jobs", "2",
+            "--out", out]
+    _assert_interrupted(*_interrupt(argv, "run/s]", sig), sig, out, before)
+
+
 def test_interrupt_while_writing_leaves_no_scratch(tmp_path):
     from htetran_opt.cli import interrupts
     from htetran_opt.files.outdir import write_all

@@ -53,7 +53,8 @@ class PoolExecutor(InlineExecutor):
     def __init__(self, jobs: int) -> None:
         self.jobs = jobs
         self.pool = cf.ProcessPoolExecutor(max_workers=jobs,
-                                           mp_context=multiprocessing.get_context("spawn"))
+                                           mp_context=multiprocessing.get_context("spawn"),
+                                           initializer=_ignore_interrupts)
 
     def submit(self, fn, *args) -> cf.Future:
         return self.pool.submit(fn, *args)
@@ -63,7 +64,27 @@ class PoolExecutor(InlineExecutor):
         return done, pending
 
     def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
+        from solvers import stop
+
+        if stop.requested() is None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            return
+        # interrupted: the parent stops its workers at once instead of waiting for their runs
+        procs = list((getattr(self.pool, "_processes", None) or {}).values())
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+        for p in procs:
+            p.join(timeout=2.0)
+
+
+def _ignore_interrupts() -> None:
+    """Pool workers leave Ctrl-C to the parent (no traceback from each worker): the parent
+    terminates them when it is interrupted."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class RayExecutor:
