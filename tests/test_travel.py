@@ -1,4 +1,4 @@
-"""Obstacle-aware moves: no move of a plan crosses an obstacle."""
+"""Obstacle-aware moves: no move of a plan crosses an obstacle, moves are priced as driven."""
 
 import numpy as np
 import pytest
@@ -63,12 +63,15 @@ def test_no_move_of_a_plan_crosses_an_obstacle(tmp_path, solver):
         assert np.allclose(pts[0], p.tiles.xy[m.src]) and np.allclose(pts[-1], p.tiles.xy[m.dst])
         assert all(_brute_segment_clear(ws, a, b) for a, b in zip(pts[:-1], pts[1:], strict=True))
         assert m.length_m >= m.straight_m - 1e-9
-    # the straight-line plan of the same tiling drives through the wall somewhere
+    # straight travel prices moves as straight lines (the paper), but the tour's moves are
+    # still planned: the straight line of some of them crosses the wall, their path does not
     s = plan(ws, robot, PlanParams(solver=solver, tiling="cpsat", travel="straight"))
     crossing = [m for m in s.moves if not _brute_segment_clear(
         ws, s.tiles.xy[m.src], s.tiles.xy[m.dst])]
-    assert all(m.path is None for m in s.moves)
-    assert crossing
+    assert crossing and all(m.path is not None and m.terms is not None for m in crossing)
+    for m in crossing:
+        assert all(_brute_segment_clear(ws, a, b) for a, b in zip(m.path[:-1], m.path[1:],
+                                                                   strict=True))
 
 
 def test_reported_cost_uses_driven_lengths():
@@ -80,10 +83,13 @@ def test_reported_cost_uses_driven_lengths():
     model = EnergyModel.build(robot, "paper")
     order = list(p.order)
     straight = model.breakdown(p.tiles, order, True).translation
-    factors = [m.length_m / m.straight_m for m in p.moves]
-    driven = model.breakdown(p.tiles, order, True, factors).translation
+    # the body translates rigidly: translation = total mass x distance driven
+    driven = float(np.sum(robot.blocks_kg)) * sum(m.length_m for m in p.moves)
     assert p.cost.translation == pytest.approx(driven)
     assert driven > straight
+    assert p.cost.total == pytest.approx(sum(sum(m.terms) for m in p.moves))
+    # each driven length is at least the distance between the waypoints
+    assert all(m.length_m >= m.straight_m - 1e-9 for m in p.moves)
 
 
 def test_pose_choice_never_costs_more_and_keeps_footprints():
@@ -92,8 +98,9 @@ def test_pose_choice_never_costs_more_and_keeps_footprints():
         from htetran_opt import load_map
 
         ws = load_map(name, robot.cell_size_m)
-        fixed = plan(ws, robot, PlanParams(tiling_time_limit=1.0))
-        posed = plan(ws, robot, PlanParams(pose_choice=True, tiling_time_limit=1.0))
+        # one deterministic tiling for both (a time-limited CP-SAT tiling varies with load)
+        fixed = plan(ws, robot, PlanParams(tiling="coverage"))
+        posed = plan(ws, robot, PlanParams(pose_choice=True, tiling="coverage"))
         assert posed.cost.total <= fixed.cost.total + 1e-9
         # same footprints, possibly other configurations
         assert sorted(map(tuple, np.sort(fixed.tiling.wedges, axis=1))) == sorted(
@@ -149,7 +156,7 @@ def test_sparse_regions_plan_valid_tours(monkeypatch):
     dense = plan(ws, robot, PlanParams(tiling="cpsat"))
     monkeypatch.setattr(pipeline, "DENSE_MAX_TILES", 10)
     sparse = plan(ws, robot, PlanParams(tiling="cpsat"))
-    assert sparse.tours[0].result.solver == "nearest+oropt"
+    assert sparse.tours[0].result.solver == PlanParams().solver
     assert sorted(sparse.order) == list(range(len(sparse.tiles)))
     for m in sparse.moves:
         pts = (np.array([sparse.tiles.xy[m.src], sparse.tiles.xy[m.dst]]) if m.path is None

@@ -23,6 +23,7 @@ import numpy as np
 
 import trajectories as tj
 from htetran_opt.errors import HtetranError
+from htetran_opt.model.morphology import servo_angles_rad
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.footprint import CONTACT_TOL_M, Footprint, blend_hits
 from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model, tile_poses
@@ -112,6 +113,7 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
     _check_mode(mode)
     limits, power = robot_limits(robot), robot_power_model(robot)
     table = _loads_table(robot)
+    servo = servo_angles_rad(robot)
     out, timings = [], {"plan": 0.0, "blend_check": 0.0, "energy": 0.0}
     for region, order in tours:
         order = [int(i) for i in order]
@@ -119,13 +121,21 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
         rows, seg_loads, parts = [q[stops[0]]], [], []
         for a, b in zip(stops[:-1], stops[1:], strict=True):
             pts = np.asarray((vias or {}).get((a, b), np.zeros((0, 2))), dtype=float)
-            for p in pts.reshape(-1, 2):
-                via = q[b].copy()
-                via[:2] = p
-                rows.append(via)
+            if pts.ndim == 2 and pts.shape[1] == 6:
+                # full via poses of a planned move: each segment's loads from its own shapes
+                shapes = [int(morph[a])] + [_shape_of(v[3:], servo) for v in pts] + [
+                    int(morph[b])]
+                rows += [v for v in pts]
+                n = len(pts) + 1
+                seg_loads += [table[u][w] for u, w in zip(shapes[:-1], shapes[1:], strict=True)]
+            else:
+                for p in pts.reshape(-1, 2):
+                    via = q[b].copy()
+                    via[:2] = p
+                    rows.append(via)
+                n = len(pts.reshape(-1, 2)) + 1
+                seg_loads += [table[morph[a]][morph[b]]] * n
             rows.append(q[b])
-            n = len(pts.reshape(-1, 2)) + 1
-            seg_loads += [table[morph[a]][morph[b]]] * n
             parts += [(a, b, j, n) for j in range(n)]
         wp = np.array(rows)
         loads = tuple(seg_loads)
@@ -193,13 +203,28 @@ def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: s
                         vias=plan_vias(plan), nonstop=nonstop)
 
 
+def _shape_of(hinges: np.ndarray, servo: np.ndarray) -> int:
+    """The morphology whose servo angles these are (a via pose of a planned move)."""
+    err = np.abs(servo - np.asarray(hinges)[None, :]).max(axis=1)
+    m = int(np.argmin(err))
+    if err[m] > 1e-6:
+        raise HtetranError(f"via pose hinges {np.round(hinges, 4).tolist()} are not a shape")
+    return m
+
+
 def plan_vias(plan) -> dict:
-    """Intermediate anchor points of the plan's routed moves (tours' ``moves`` with a
-    ``path`` polyline from the source to the destination waypoint), if the plan has any."""
+    """Intermediate poses of the plan's moves: the (k, 6) segment end poses of planned
+    whole-body moves, else the (k, 2) points of a routed ``path`` (the older anchor model)."""
     out = {}
     xy = plan.tiles.xy
     for tour in plan.tours:
         for move in getattr(tour, "moves", ()) or ():
+            poses = getattr(move, "poses", None)
+            if poses is not None and len(poses):
+                out[(int(move.src), int(move.dst))] = np.asarray(poses, dtype=float)
+                continue
+            if getattr(move, "motion", ()):
+                continue  # planned as one segment
             path = getattr(move, "path", None)
             if path is None:
                 continue

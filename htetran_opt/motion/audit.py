@@ -97,10 +97,12 @@ def audit_trajectory(traj, free: np.ndarray, cell_m: float, origin, *,
     """Deepest penetration of the body into blocked wedges, per segment of ``traj``."""
     free = np.asarray(free, dtype=bool)
     ny, nx, _ = free.shape
+    if not traj.segments:
+        return []
     t = dense_times(traj, step_m, cell_m)
     s = traj.evaluate(t)
     tri = body_triangles(s.q, cell_m).reshape(-1, 3, 2)  # (k*4, 3, 2)
-    seg = np.repeat(np.asarray(s.segment), 4)
+    seg = np.clip(np.repeat(np.asarray(s.segment), 4), 0, len(traj.segments) - 1)
     blk = np.tile(np.arange(4), len(t))
     tt = np.repeat(t, 4)
     loc = (tri - np.asarray(origin, dtype=float)) / cell_m

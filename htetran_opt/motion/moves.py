@@ -223,6 +223,12 @@ class MoveGraph:
             parts.append(Part("swing", q0, q1, c // 4, p.dst // 4))
         return parts
 
+    def direct_known(self, variant: int, k: int, cs: int, os_, cg: int, og) -> MovePlan:
+        """The direct move that :meth:`direct_costs` found clear (variant 0 or 1, k quarter
+        turns), built without checking again."""
+        name = ("direct-source", "direct-target")[variant]
+        return self._direct(name, cs, np.asarray(os_), cg, np.asarray(og), True, only_k=k)
+
     def direct(self, cs: int, os_, cg: int, og, drive_ok: bool | None = None):
         """The cheaper of the two direct moves that is clear, or None."""
         best = None
@@ -232,11 +238,11 @@ class MoveGraph:
                 best = mv
         return best
 
-    def _direct(self, variant, cs, os_, cg, og, drive_ok):
+    def _direct(self, variant, cs, os_, cg, og, drive_ok, only_k=None):
         d_s, d_g = int(_TABLE[cs][1][2]), int(_TABLE[cg][1][2])
         qs, qg = self.pose(cs, os_), self.pose(cg, og)
         best = None
-        for k in self._quarters(d_s, d_g):
+        for k in self._quarters(d_s, d_g) if only_k is None else [only_k]:
             if variant == "direct-source":
                 chain, c1, o1 = self._swing_chain(cs, os_, cg // 4)
                 spin_c, spin_o = c1, o1
@@ -249,7 +255,8 @@ class MoveGraph:
                 chain, c_end, o_end = self._swing_chain(c1, o1, cg // 4)
                 if c_end != cg or not np.array_equal(o_end, og):
                     continue
-            if not all(self._ok_at(self.prim_ok[i], o) for i, _, o in chain):
+            if drive_ok is not True and not all(self._ok_at(self.prim_ok[i], o)
+                                                for i, _, o in chain):
                 continue
             if k != 0 and not self._ok_at(self.spin_ok[spin_key], spin_o):
                 continue
@@ -296,15 +303,18 @@ class MoveGraph:
             q = q1
         return q
 
-    def direct_costs(self, cs, os_, cg, og) -> np.ndarray:
+    def direct_costs(self, cs, os_, cg, og, *, choice: bool = False):
         """(p,) cost [kg m] of the cheaper clear direct move of each pair (inf when neither
-        is clear), vectorised; :meth:`direct` builds the same motions one at a time."""
+        is clear), vectorised; :meth:`direct` builds the same motions one at a time. With
+        ``choice``: also the variant (0 source, 1 target, -1 none) and quarter turns of each."""
         cs, cg = np.asarray(cs, dtype=np.int64), np.asarray(cg, dtype=np.int64)
         os_, og = np.asarray(os_).reshape(-1, 2), np.asarray(og).reshape(-1, 2)
         p = len(cs)
         best = np.full(p, np.inf)
+        pick_v = np.full(p, -1, dtype=np.int64)
+        pick_k = np.zeros(p, dtype=np.int64)
         if p == 0:
-            return best
+            return (best, pick_v, pick_k) if choice else best
         ms, mg = cs // 4, cg // 4
         ds, dg = _TABLE[cs, 1, 2], _TABLE[cg, 1, 2]
         turn = (dg - ds) % 4
@@ -314,8 +324,9 @@ class MoveGraph:
         dist = np.linalg.norm(qg[:, :2] - qs[:, :2], axis=1)
         base = self.mass * dist * self.cell + self._tpath()[ms, mg]
         ks = {0: (0,), 1: (1,), 2: (2, -2), 3: (-1,)}
-        for variant in ("direct-source", "direct-target"):
+        for vi, variant in enumerate(("direct-source", "direct-target")):
             ok = np.zeros(p, dtype=bool)
+            kk = np.zeros(p, dtype=np.int64)
             spin_morph = mg if variant == "direct-source" else ms
             cost = base + self.model.orientation[spin_morph] * quarters * (math.pi / 2)
             for t in range(4):
@@ -324,7 +335,9 @@ class MoveGraph:
                     if len(sel) == 0:
                         continue
                     good = self._direct_masks(variant, k, cs[sel], os_[sel], cg[sel], og[sel])
-                    ok[sel[good]] = True
+                    new = sel[good & ~ok[sel]]
+                    kk[new] = k
+                    ok[new] = True
             cand = np.flatnonzero(ok & (cost < best))
             if len(cand) == 0:
                 continue
@@ -337,7 +350,9 @@ class MoveGraph:
                 q1[:, :2] = qg[cand, :2]
                 clear = self.drives_clear(qs[cand], q1)
             best[cand[clear]] = cost[cand[clear]]
-        return best
+            pick_v[cand[clear]] = vi
+            pick_k[cand[clear]] = kk[cand[clear]]
+        return (best, pick_v, pick_k) if choice else best
 
     def _poses(self, c, o) -> np.ndarray:
         b2 = _TABLE[c, 1]
@@ -389,6 +404,9 @@ class MoveGraph:
         """Shortest configuration-graph path; None when there is none (within ``limit``)."""
         dist, pred = dijkstra(self.graph, directed=True, indices=src_node,
                               return_predecessors=True, limit=limit)
+        if not np.isfinite(dist[dst_node]) and np.isfinite(limit):
+            dist, pred = dijkstra(self.graph, directed=True, indices=src_node,
+                                  return_predecessors=True)
         if not np.isfinite(dist[dst_node]):
             return None
         nodes = [dst_node]
@@ -456,12 +474,13 @@ class MoveGraph:
         return MovePlan(tuple(parts), method, (tr, tf, ori), driven, _segments(parts))
 
     def lower_bound(self, ms, xs, hs, mg, xg, hg) -> np.ndarray:
-        """A lower bound [kg m] of any move's cost: mass x pose-point distance + the shape
-        path's swings + the smallest orientation lever x the heading change."""
+        """A lower bound [kg m] of any move's cost: mass x pose-point distance (poses in cell
+        units) + the shape path's swings + the smallest orientation lever x the heading
+        change."""
         tpath = self._tpath()
         dxy = np.linalg.norm(np.asarray(xg) - np.asarray(xs), axis=-1)
         dpsi = np.abs((np.asarray(hg) - np.asarray(hs) + np.pi) % (2 * np.pi) - np.pi)
-        return (self.mass * dxy + tpath[np.asarray(ms), np.asarray(mg)]
+        return (self.mass * dxy * self.cell + tpath[np.asarray(ms), np.asarray(mg)]
                 + float(self.model.orientation.min()) * dpsi)
 
     def _tpath(self) -> np.ndarray:
@@ -478,15 +497,31 @@ class MoveGraph:
         q[..., :2] = q[..., :2] * self.cell + self.origin
         return q
 
+    def clearances_m(self, moves) -> np.ndarray:
+        """:meth:`clearance_m` of many moves at once."""
+        from htetran_opt.motion.sweep import part_hulls
+
+        hulls, owner = [], []
+        for k, mv in enumerate(moves):
+            for p in mv.parts:
+                h = part_hulls(p.q_from, p.q_to)
+                hulls.append(h)
+                owner.append(np.full(len(h), k))
+        if not hulls:
+            return np.full(len(moves), 0.5 * self.cell)
+        c = self.grid.clearances(np.concatenate(hulls), np.concatenate(owner), len(moves))
+        return np.where(c > -1e-9, np.maximum(c, 0.0), c) * self.cell
+
     def clearance_m(self, mv: MovePlan) -> float:
-        """Smallest distance [m] from the move's swept body to a blocked wedge (within 2 cells;
-        2 cells when none is nearer)."""
+        """Smallest distance [m] from the move's swept body to a blocked wedge (half a cell
+        when none is nearer)."""
         from htetran_opt.motion.sweep import part_hulls
 
         hulls = [part_hulls(p.q_from, p.q_to) for p in mv.parts]
         if not hulls:
-            return 2.0 * self.cell
-        return self.grid.clearance(np.concatenate(hulls), reach=1) * self.cell
+            return 0.5 * self.cell
+        c = self.grid.clearance(np.concatenate(hulls))
+        return max(0.0, c) * self.cell if c > -1e-9 else c * self.cell
 
 
 def _same_b2(config: int, morph: int):

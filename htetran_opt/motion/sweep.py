@@ -166,52 +166,67 @@ class BlockedGrid:
                     use &= ~hit[near]
         return hit
 
-    def clearance(self, hulls: np.ndarray, reach: int = 2) -> float:
-        """Smallest distance [cells] from the hulls to a blocked wedge within ``reach`` cells
-        (``reach`` + 1 when none is that close); negative values are penetration depths."""
+    def clearance(self, hulls: np.ndarray, cap: float = 0.5) -> float:
+        """Smallest distance [cells] from the hulls to a blocked wedge, at most ``cap``;
+        negative values are penetration depths."""
+        hulls = np.asarray(hulls, dtype=float).reshape(-1, 6, 2)
+        return float(self.clearances(hulls, np.zeros(len(hulls), dtype=np.int64), 1, cap)[0])
+
+    def clearances(self, hulls: np.ndarray, owner: np.ndarray, n: int,
+                   cap: float = 0.5) -> np.ndarray:
+        """(n,) per owner the smallest distance [cells] of its hulls (hull i belongs to
+        ``owner[i]``) from a blocked wedge, at most ``cap``; negative: penetration depth."""
+        out = np.full(n, float(cap))
+        hulls = np.asarray(hulls, dtype=float).reshape(-1, 6, 2)
         if len(hulls) == 0:
-            return float(reach + 1)
-        lo = np.floor(hulls.reshape(-1, 2).min(axis=0)).astype(int) - reach
-        hi = np.floor(hulls.reshape(-1, 2).max(axis=0)).astype(int) + reach
-        cx, cy = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
-        cx, cy = cx.ravel(), cy.ravel()
-        inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
-        blocked = np.ones((len(cx), 4), dtype=bool)
-        blocked[inside] = ~self.free[cy[inside], cx[inside]]
-        ci, d = np.nonzero(blocked)
-        if len(ci) == 0:
-            return float(reach + 1)
-        tri = wedge_vertices(np.stack([cx[ci], cy[ci], d], 1), 1.0, (0.0, 0.0))
-        return float(_min_distance(hulls, tri, reach + 1))
+            return out
+        lo = np.floor(hulls.min(axis=1) - cap).astype(np.int64)
+        hi = np.floor(hulls.max(axis=1) + cap).astype(np.int64)
+        near = np.flatnonzero(self._any_blocked(lo, hi))
+        if len(near) == 0:
+            return out
+        lo, hi, hu, own = lo[near], hi[near], hulls[near], np.asarray(owner)[near]
+        span = (hi - lo).max(axis=0) + 1
+        hs, ws = [], []
+        for dx in range(int(span[0])):
+            for dy in range(int(span[1])):
+                cx, cy = lo[:, 0] + dx, lo[:, 1] + dy
+                use = (cx <= hi[:, 0]) & (cy <= hi[:, 1])
+                inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+                for d in range(4):
+                    blocked = np.ones(len(cx), dtype=bool)
+                    blocked[inside] = ~self.free[cy[inside], cx[inside], d]
+                    sel = np.flatnonzero(use & blocked)
+                    hs.append(sel)
+                    ws.append(np.stack([cx[sel], cy[sel], np.full(len(sel), d)], 1))
+        h = np.concatenate(hs)
+        if len(h) == 0:
+            return out
+        w = np.concatenate(ws)
+        tri = wedge_vertices(w, 1.0, (0.0, 0.0))
+        # boxes farther apart than cap cannot be nearer than cap
+        gap = np.maximum(tri.min(1) - hu[h].max(1), hu[h].min(1) - tri.max(1)).max(1)
+        keep = gap < cap
+        h, tri = h[keep], tri[keep]
+        for start in range(0, len(h), 20_000):
+            sl = slice(start, start + 20_000)
+            np.minimum.at(out, own[h[sl]], _pair_distance(hu[h[sl]], tri[sl]))
+        return np.minimum(out, cap)
 
 
 _PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
 
 
-def _min_distance(hulls: np.ndarray, tris: np.ndarray, cap: float) -> float:
-    """Smallest distance between convex hulls of 6 points and triangles (cell units), or
-    ``-depth`` where they overlap (separating-axis depth); at most ``cap``."""
-    hc = hulls.reshape(-1, 2)
-    lo, hi = hc.min(0) - cap, hc.max(0) + cap
-    keep = ((tris.max(1) >= lo) & (tris.min(1) <= hi)).all(1)
-    tris = tris[keep]
-    if len(tris) == 0:
-        return cap
-    best = cap
-    for start in range(0, len(hulls), 64):
-        h = hulls[start:start + 64]
-        hh = np.repeat(h, len(tris), axis=0)
-        tt = np.tile(tris, (len(h), 1, 1))
-        dep = _sat_depth(hh, tt)
-        if (dep > 0).any():
-            best = min(best, -float(dep.max()))
-            continue
-        # disjoint convex sets: the distance is hull point -> triangle edge or triangle
-        # vertex -> hull edge (every chord between hull points lies inside the hull)
-        tri_edges = np.stack([tt, np.roll(tt, -1, axis=1)], axis=2)  # (p, 3, 2, 2)
-        hull_chords = np.stack([hh[:, _PAIRS[:, 0]], hh[:, _PAIRS[:, 1]]], axis=2)
-        best = min(best, float(_pt_seg(hh, tri_edges).min()), float(_pt_seg(tt, hull_chords).min()))
-    return best
+def _pair_distance(h: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(p,) distance between the convex hulls h[i] (6 points) and triangles t[i] (cell units),
+    or ``-depth`` where they overlap (separating-axis depth)."""
+    dep = _sat_depth(h, t)
+    # disjoint convex sets: the distance is hull point -> triangle edge or triangle vertex ->
+    # hull edge (every chord between hull points lies inside the hull)
+    tri_edges = np.stack([t, np.roll(t, -1, axis=1)], axis=2)
+    chords = np.stack([h[:, _PAIRS[:, 0]], h[:, _PAIRS[:, 1]]], axis=2)
+    dist = np.minimum(_pt_seg(h, tri_edges), _pt_seg(t, chords))
+    return np.where(dep > 0, -dep, dist)
 
 
 def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
@@ -222,7 +237,7 @@ def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
     t = np.clip((ap * ab[:, None]).sum(-1) / np.maximum((ab * ab).sum(-1)[:, None], 1e-300),
                 0, 1)
     d = ap - t[..., None] * ab[:, None]
-    return np.sqrt((d * d).sum(-1)).min(axis=(1, 2))
+    return np.sqrt((d * d).sum(-1)).min(axis=(1, 2)) if len(points) else np.zeros(0)
 
 
 __all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "hull_wedges",

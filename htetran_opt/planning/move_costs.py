@@ -119,13 +119,34 @@ class MovePricer:
         lb = self.lower_bound(a[todo], b[todo])
         limit = SEARCH_FACTOR * lb + SEARCH_SLACK
         srcs = a[todo]
-        for s in np.unique(srcs):
-            sel = todo[srcs == s]
-            lim = float(limit[srcs == s].max())
-            d = dijkstra(self.g.graph, directed=True, indices=int(n.node[s]), limit=lim)
-            got = d[n.node[b[sel]]]
-            cost[sel] = np.where(np.isfinite(got), got, limit[srcs == s])
+        uniq = np.unique(srcs)
+        for lo in range(0, len(uniq), 32):  # one Dijkstra call per batch of sources
+            chunk = uniq[lo:lo + 32]
+            mine = np.isin(srcs, chunk)
+            d = dijkstra(self.g.graph, directed=True, indices=n.node[chunk],
+                         limit=float(limit[mine].max()))
+            sel = np.flatnonzero(mine)
+            row = np.searchsorted(chunk, srcs[sel])
+            got = d[row, n.node[b[todo[sel]]]]
+            ok = np.isfinite(got) & (got <= limit[sel] + 1e-9)
+            cost[todo[sel]] = np.where(ok, got, limit[sel])
         return cost
+
+    def plan_many(self, pairs) -> list[MovePlan]:
+        """:meth:`plan` of many moves: the direct ones found vectorised, the rest searched."""
+        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        todo = [k for k, (i, j) in enumerate(pairs.tolist()) if (i, j) not in self._cache]
+        if todo:
+            a, b = pairs[todo, 0], pairs[todo, 1]
+            n = self.nodes
+            _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
+                                                   n.offset[b], choice=True)
+            for k, i, j, v, q in zip(todo, a, b, var, quarters, strict=True):
+                if v >= 0:
+                    self._cache[(int(i), int(j))] = self.g.direct_known(
+                        int(v), int(q), int(n.config[i]), n.offset[i], int(n.config[j]),
+                        n.offset[j])
+        return [self.plan(int(i), int(j)) for i, j in pairs.tolist()]
 
     def dense(self, k: int = 24) -> np.ndarray:
         """(n, n) matrix: planned costs of the k nearest, lower bounds elsewhere."""
@@ -166,7 +187,9 @@ class MovePricer:
         n = self.nodes
         mv = self.g.direct(int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
         if mv is None:
-            mv = self.g.search(int(n.node[i]), int(n.node[j]))
+            lb = float(self.lower_bound([i], [j])[0])
+            mv = self.g.search(int(n.node[i]), int(n.node[j]),
+                               limit=SEARCH_FACTOR * lb + SEARCH_SLACK)
         if mv is None:
             raise HtetranError(f"no collision-free motion from tile {i} to tile {j} "
                                "(they were found connected)")

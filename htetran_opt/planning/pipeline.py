@@ -18,6 +18,8 @@ from htetran_opt.errors import HtetranError
 from htetran_opt.maps.workspace import Workspace
 from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
+from htetran_opt.motion.moves import MoveGraph
+from htetran_opt.planning.move_costs import MovePricer, TileNodes, split_unreachable
 from htetran_opt.planning.objectives import objective_problem
 from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
     DEFAULT_SOLVER,
@@ -27,7 +29,6 @@ from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL
 from htetran_opt.planning.poses import alternatives, best_configs
 from htetran_opt.planning.sparse_costs import sparse_problem
 from htetran_opt.planning.travel import (
-    WedgeGraph,
     polyline_length,
     route_moves,
     travel_lengths,
@@ -44,14 +45,25 @@ DENSE_MAX_TILES = 2000
 
 @dataclass(frozen=True)
 class Move:
-    """One move of a tour between global tile indices; ``path`` is None when straight,
-    else the clear polyline [m] from the source waypoint to the destination waypoint."""
+    """One move of a tour between global tile indices, planned for the whole body.
+
+    ``path`` is None when the pose point drives one straight line, else its polyline [m] from
+    the source waypoint to the destination waypoint; ``poses`` (k, 6) the end poses [m, rad] of
+    every trajectory segment but the last (the destination pose), None when it is one segment;
+    ``motion`` the parts (swing, spin, drive) in order; ``clearance_m`` the smallest distance of
+    the swept body from a blocked wedge (capped at half a cell); ``terms`` its translation,
+    transformation and orientation cost as driven [kg m]; ``method`` how it was found."""
 
     src: int
     dst: int
     straight_m: float
     length_m: float
     path: np.ndarray | None = None
+    poses: np.ndarray | None = None
+    motion: tuple = ()
+    clearance_m: float | None = None
+    terms: tuple | None = None
+    method: str = ""
 
 
 @dataclass(frozen=True)
@@ -72,6 +84,8 @@ class Plan:
     cost: CostBreakdown  # of the tours as driven (routed moves), summed over the regions
     timings_s: dict = field(default_factory=dict)
     params: PlanParams = field(default_factory=PlanParams)  # what the plan was made with
+    #: tiles no collision-free motion reaches (removed from the tiling, counted uncovered)
+    unreachable: tuple = ()
 
     # the choices plan.json records, read from the parameters
     profile = property(lambda self: self.params.profile)
@@ -90,11 +104,31 @@ class Plan:
 
 
 def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: EnergyModel,
-                   closed: bool, name: str, travel: str = "geodesic", graph=None):
-    """The region's solver problem and its travel lengths (None for straight travel).
+                   closed: bool, name: str, travel: str = "geodesic", graph=None,
+                   pricer: MovePricer | None = None):
+    """The region's solver problem and its travel lengths (None unless the old anchor model).
 
-    Regions above ``DENSE_MAX_TILES`` get a sparse problem (``sparse_costs``)."""
+    With a ``pricer`` (geodesic travel) the costs are the planned whole-body moves
+    (``move_costs``); regions above ``DENSE_MAX_TILES`` get a sparse problem."""
     sub = tiles.take(index)
+    if pricer is not None:
+        if len(index) > DENSE_MAX_TILES:
+            nb, cost = pricer.candidates()
+            n = len(index)
+            keys = (np.arange(n)[:, None] * n + nb).ravel()
+            order = np.argsort(keys)
+            keys, listed = keys[order], cost.ravel()[order]
+
+            def pair_cost(src, dst):
+                # listed arcs at their planned cost, any other at its lower bound
+                key = np.asarray(src) * n + np.asarray(dst)
+                pos = np.clip(np.searchsorted(keys, key), 0, len(keys) - 1)
+                return np.where(keys[pos] == key, listed[pos], pricer.lower_bound(src, dst))
+
+            return solvers.SparseProblem(nb, cost, pair_cost, closed=closed,
+                                         features=sub.features(), name=name), None
+        return solvers.Problem(pricer.dense(), closed=closed, features=sub.features(),
+                               name=name), None
     if len(index) > DENSE_MAX_TILES:
         return sparse_problem(ws, sub, model, closed, name, travel=travel, graph=graph)
     lengths = (travel_lengths(ws, sub.xy, sub.blocks, graph=graph) if travel == "geodesic"
@@ -103,10 +137,15 @@ def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: Energy
     return solvers.Problem(cost, closed=closed, features=sub.features(), name=name), lengths
 
 
-def _region_tour(ws, model, tiles, index, region, result, lengths, closed):
-    """The region's tour with its routed moves, priced with the lengths actually driven."""
-    moves = _route(ws, tiles.take(index), index, result.order, lengths, closed)
+def _region_tour(ws, model, tiles, index, region, result, lengths, closed, pricer=None):
+    """The region's tour with its planned moves, priced as driven."""
     order = [int(index[i]) for i in result.order]
+    if pricer is not None:
+        moves = _planned_moves(pricer, index, result.order, closed)
+        terms = np.sum([m.terms for m in moves], axis=0) if moves else np.zeros(3)
+        return (RegionTour(region, tuple(order), result, moves),
+                CostBreakdown.of_terms(*terms))
+    moves = _route(ws, tiles.take(index), index, result.order, lengths, closed)
     factor = [m.length_m / m.straight_m if m.straight_m > 0 else 1.0 for m in moves]
     cost = model.breakdown(tiles, order, closed, factor or None)
     return RegionTour(region, tuple(order), result, moves), cost
@@ -168,6 +207,56 @@ def _tour_moves(order, closed):
     return pairs
 
 
+def _reprice(problem, pricer: MovePricer, result, improver: str, closed: bool, seed: int,
+             time_limit, rounds: int = 4):
+    """Re-improve the order while its moves, planned exactly, cost other than the matrix said
+    (far pairs are priced by a lower bound, searched pairs by a bounded estimate): the tour's
+    entries are replaced by their planned costs and the improver runs again from the order.
+    Returns the result whose tour is cheapest as planned."""
+    cost = np.array(problem.cost, dtype=float)
+    current, keep, keep_cost = result, result, np.inf
+    for _ in range(rounds):
+        pairs = _tour_moves(current.order, closed)
+        changed = False
+        for (i, j), mv in zip(pairs, pricer.plan_many(pairs), strict=True):
+            c = mv.cost
+            if abs(cost[i, j] - c) > 1e-9:
+                cost[i, j], changed = c, True
+        exact = float(sum(cost[i, j] for i, j in pairs))
+        if exact < keep_cost:
+            keep, keep_cost = current, exact
+        if not changed:
+            break
+        current = solvers.solve(replace(problem, cost=cost), improver, seed=seed,
+                                time_limit=time_limit, init=list(current.order),
+                                **_POLISH_OPTIONS.get(improver, {}))
+    return keep
+
+
+def _planned_moves(pricer: MovePricer, index, local_order, closed) -> tuple[Move, ...]:
+    g = pricer.g
+    out = []
+    pairs = _tour_moves(local_order, closed)
+    plans = pricer.plan_many(pairs)
+    clearance = g.clearances_m(plans)
+    for (i, j), mv, clear in zip(pairs, plans, clearance, strict=True):
+        segs = [g.world(q) for q in mv.segments]
+        poses = np.array(segs[:-1]) if len(segs) > 1 else None
+        xy = pricer.tiles.xy
+        pts = [xy[i]] + [q[:2] for q in segs[:-1] if np.hypot(*(q[:2] - xy[i])) > 1e-9] + [xy[j]]
+        poly = np.array(pts)
+        dedup = [poly[0]] + [p for a, p in zip(poly[:-1], poly[1:], strict=True)
+                             if np.hypot(*(p - a)) > 1e-9]
+        path = np.array(dedup) if len(dedup) > 2 else None
+        straight = float(np.linalg.norm(xy[j] - xy[i]))
+        parts = tuple({"kind": p.kind, "to": g.world(p.q_to).tolist(),
+                       "shape": int(p.morph_to)} for p in mv.parts)
+        out.append(Move(int(index[i]), int(index[j]), straight, mv.driven_cells * g.cell, path,
+                        poses, parts, float(clear), tuple(float(t) for t in mv.terms),
+                        mv.method))
+    return tuple(out)
+
+
 def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, ...]:
     pairs = np.array(_tour_moves(local_order, closed), dtype=np.int64).reshape(-1, 2)
     straight = np.linalg.norm(sub.xy[pairs[:, 1]] - sub.xy[pairs[:, 0]], axis=1)
@@ -212,6 +301,16 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
     log.info("tiling (%s): %d tiles, %d free wedges uncovered, %.2f s", tiling.method,
              len(tiles), len(tiling.uncovered), timings["tiling"])
     model = EnergyModel.build(robot, profile)
+    # whole-body moves: the configuration lattice of this map; tiles that no collision-free
+    # motion joins to the rest of their region leave the tour (and count as uncovered)
+    step("motion lattice")
+    t1 = time.perf_counter()
+    moves_graph = MoveGraph(ws, robot, model)
+    tiling, unreachable = split_unreachable(tiling, moves_graph)
+    if unreachable:
+        tiles = tiles_from_tiling(tiling)
+        log.info("%d tile(s) unreachable without a collision", len(unreachable))
+    timings["motion_graph"] = time.perf_counter() - t1
     chain = solvers.parse_chain(solver)
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
@@ -232,10 +331,11 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             continue
         step(f"costs region {r} ({len(index)} tiles)")
         t1 = time.perf_counter()
-        if travel == "geodesic" and graph is None:
-            graph = WedgeGraph.build(ws)  # once per plan: every region shares it
+        pricer = MovePricer(moves_graph, tiles.take(index),
+                            TileNodes.of(moves_graph, tiles.take(index)))
         problem, lengths = region_problem(ws, tiles, index, model, closed,
-                                          f"{ws.name}/region{r}", travel, graph)
+                                          f"{ws.name}/region{r}", travel, graph,
+                                          pricer if travel == "geodesic" else None)
         # the solver minimises the chosen objective; the plan is priced in all of them
         problem = objective_problem(problem, params.objective, robot, model, tiles.take(index))
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
@@ -249,7 +349,11 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         log.info("region %d: %d tiles toured by %s: %s, cost %.6g, %.2f s", r, len(index),
                  result.solver, result.status.value, result.cost, result.wall_time_s)
         t1 = time.perf_counter()
-        tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed)
+        if (travel == "geodesic" and isinstance(problem, solvers.Problem)
+                and getattr(params, "objective", "cost-weight") == "cost-weight"):
+            improver = _polisher(chain)
+            result = _reprice(problem, pricer, result, improver, closed, seed, time_limit)
+        tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed, pricer)
         timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
         if pose_choice:
             t1 = time.perf_counter()
@@ -258,11 +362,19 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             posed_tiles = _replace_tiles(tiles, index, sub_tiles)
             posed_lengths = None if lengths is None else replace(
                 lengths, nodes=waypoint_nodes(ws, lengths.graph, sub_tiles.blocks))
-            alt_tour = _region_tour(ws, model, posed_tiles, index, r, posed, posed_lengths,
-                                    closed)
-            # the alternation prices detours from the original waypoints; keep whichever
-            # is cheaper as actually driven, so pose choice never costs more
-            if alt_tour[1].total < tour[1].total:
+            posed_sub = posed_tiles.take(index)
+            nodes = TileNodes.of(moves_graph, posed_sub)
+            alt_tour = None
+            if (nodes.node >= 0).all():
+                try:
+                    alt_tour = _region_tour(ws, model, posed_tiles, index, r, posed,
+                                            posed_lengths, closed,
+                                            MovePricer(moves_graph, posed_sub, nodes))
+                except HtetranError:  # a chosen configuration no safe motion reaches
+                    alt_tour = None
+            # the alternation prices moves by estimates; keep whichever is cheaper as
+            # actually driven, so pose choice never costs more
+            if alt_tour is not None and alt_tour[1].total < tour[1].total:
                 tour, tiles = alt_tour, posed_tiles
             timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
         tours.append(tour[0])
@@ -271,4 +383,5 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
     timings["total"] = time.perf_counter() - t0
     log.info("plan: cost %.6g over %d region tour(s), %.2f s", cost.total, len(tours),
              timings["total"])
-    return Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params)
+    return Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params,
+                tuple(unreachable))
