@@ -1,8 +1,11 @@
 """Motion: a plan's tours as timed trajectories of the base and the hinges.
 
 Modules: ``kinematics`` (robot -> limits, power model, poses, per-segment loads), ``footprint``
-(block triangles of a pose, the swept-footprint check), ``assemble`` (the trajectories of a plan
-and their report). May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``;
+(block triangles of a pose, the swept-footprint check), ``sweep`` (swept wedges of the parts of
+a move, blocked-wedge checks, clearance), ``primitives`` (the configuration lattice's motion
+primitives and their tabled sweeps), ``moves`` (collision-free moves between placements:
+direct motions, lattice search, pricing), ``audit`` (the independent whole-body collision
+check of timed trajectories), ``assemble`` (the trajectories of a plan and their report). May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``;
 plan.json is read and written in :mod:`htetran_opt.files`.
 """
 

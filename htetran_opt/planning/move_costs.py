@@ -141,7 +141,7 @@ class MovePricer:
             n = self.nodes
             _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
                                                    n.offset[b], choice=True)
-            for k, i, j, v, q in zip(todo, a, b, var, quarters, strict=True):
+            for i, j, v, q in zip(a, b, var, quarters, strict=True):
                 if v >= 0:
                     self._cache[(int(i), int(j))] = self.g.direct_known(
                         int(v), int(q), int(n.config[i]), n.offset[i], int(n.config[j]),
