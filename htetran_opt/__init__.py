@@ -14,7 +14,7 @@ True
 
 __version__ = "0.1.0"
 
-from htetran_opt.api import motion, plan, save, workspace
+from htetran_opt.api import plan, save, timed, workspace
 from htetran_opt.errors import HtetranError, MapError, PlanFileError, RobotConfigError, TilingError
 from htetran_opt.maps.builtin import DEFAULT_MAPS, load_map
 from htetran_opt.maps.occupancy import from_occupancy
@@ -31,6 +31,6 @@ __all__ = [
     "CostBreakdown", "DEFAULT_MAPS", "EnergyModel", "HtetranError", "MORPHOLOGIES", "MapError",
     "ParamsError", "Placement", "Plan", "PlanFileError", "PlanParams", "Robot",
     "RobotConfigError", "Tiles", "Tiling", "TilingError", "Workspace", "check_tiling",
-    "from_array", "from_occupancy", "from_text", "load_map", "load_robot", "motion", "plan",
-    "save", "tile", "tiles_from_tiling", "workspace",
+    "from_array", "from_occupancy", "from_text", "load_map", "load_robot", "plan",
+    "save", "tile", "tiles_from_tiling", "timed", "workspace",
 ]

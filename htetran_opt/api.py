@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from htetran_opt.errors import HtetranError
+from htetran_opt.files.frames import frame_of
 from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
-from htetran_opt.files.frames import frame_of
 from htetran_opt.files.trajectory_files import export_writers
 from htetran_opt.maps.builtin import load_map
 from htetran_opt.maps.occupancy import from_message, from_occupancy
@@ -35,7 +35,7 @@ from htetran_opt.motion.assemble import Motion, plan_motion
 from htetran_opt.planning import pipeline
 from htetran_opt.planning.params import EXPORT_FORMATS, ParamsError, PlanParams, did_you_mean
 
-__all__ = ["motion", "plan", "save", "workspace"]
+__all__ = ["plan", "save", "timed", "workspace"]
 
 
 def workspace(source=None, cell_size_m: float | None = None, *, resolution_m: float | None = None,
@@ -84,7 +84,7 @@ def plan(map=None, robot: Robot | str | Path | None = None, params: PlanParams |
     return pipeline.plan(ws, robot, params, progress=progress)
 
 
-def motion(plan: pipeline.Plan) -> Motion:
+def timed(plan: pipeline.Plan) -> Motion:
     """The timed trajectories of ``plan`` in the motion mode and speed of its parameters."""
     return plan_motion(plan, mode=plan.params.motion, speed=plan.params.speed)
 
@@ -108,12 +108,12 @@ def save(plan: pipeline.Plan, out_dir: str | Path = "plan_out", *,
     """Write plan.json (with its trajectory section), plan.png and the trajectory files of
     ``export`` (csv, json, rosbag) into ``out_dir``, all or nothing; the paths written.
 
-    ``trajectory``: the plan's :func:`motion` when already built (else it is built here)."""
+    ``trajectory``: the plan's :func:`timed` motion when already built (else it is built here)."""
     formats = _formats(export)
     if isinstance(rate_hz, bool) or not isinstance(rate_hz, int | float) or not (
             math.isfinite(rate_hz) and rate_hz > 0):
         raise HtetranError(f"rate_hz: expected a sample rate > 0 Hz, got {rate_hz!r}")
-    traj = motion(plan) if trajectory is None else trajectory
+    traj = timed(plan) if trajectory is None else trajectory
     files = export_writers(traj, formats, rate_hz, frame=frame_of(plan.workspace),
                            doc=lambda: doc, ros=plan.robot.ros)  # doc: built just below
     doc = plan_to_dict(plan, traj, export_files=list(files) if files else None,
