@@ -94,3 +94,16 @@ def test_readme_python_example_runs(tmp_path, monkeypatch):
     exec(compile(code, "README.md", "exec"), {})
     assert (tmp_path / "out" / "plan.json").is_file()
     assert (tmp_path / "out" / "trajectory.csv").is_file()
+
+
+def test_public_names_never_shadow_a_subpackage():
+    """``from htetran_opt import motion`` must give the package, not a façade function."""
+    import importlib
+    import pkgutil
+    import types
+
+    for info in pkgutil.iter_modules(ht.__path__):
+        if info.name.startswith("_"):  # __main__ runs the command line
+            continue
+        importlib.import_module(f"htetran_opt.{info.name}")
+        assert isinstance(getattr(ht, info.name), types.ModuleType), info.name
