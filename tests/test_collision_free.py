@@ -218,3 +218,15 @@ def test_moves_respect_the_lower_bound_and_chain_their_parts(robot):
             end = g.pose(int(n.config[b]), n.offset[b])
             assert np.allclose(q[[0, 1, 3, 4, 5]], end[[0, 1, 3, 4, 5]])
             assert abs(np.sin((q[2] - end[2]) / 2)) < 1e-9
+
+
+@pytest.mark.parametrize("text", ["[limits]\nplanar_v_mps = 0\n", "[limits]\nhinge_w_radps = 0\n",
+                                  "[hinges]\nh2_range_deg = [270.0, 270.0]\n"])
+def test_a_robot_that_cannot_move_is_one_line_exit_2(tmp_path, capsys, text):
+    path = tmp_path / "robot.toml"
+    path.write_text(text)
+    assert cli_main(["plan", "scenario2", "--robot", str(path), "--out", str(tmp_path / "o"),
+                     "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and "Traceback" not in err[0]
+    assert not (tmp_path / "o").exists()
