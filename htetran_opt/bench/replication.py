@@ -260,9 +260,10 @@ def _deviations(m, rows, tiles_of) -> list[str]:
         "and time limits (the suite's per-stage limit; ortools runs to it). The paper's ACO "
         "took 6.21 s; its sweeps 0.05–0.06 s.")
     out.append(
-        "7. **Tilings.** The paper's backtracking tiler picks shapes arbitrarily; the suite "
-        "tiles each map once with `auto` (CP-SAT minimising shape and heading changes, tiling "
-        "seed 0), and every exact tiling of our rooms uses all five shapes.")
+        "7. **Tilings.** As the paper, the suite tiles each map once by backtracking with the "
+        "shapes in a seeded arbitrary order (tiling seed 0; the `pareto.csv` column "
+        "`tiling_id` names the tiling); the paper's tilings are not printed, so ours differ. "
+        "Every exact tiling of our rooms uses all five shapes.")
     out.append("")
     del rows
     return out

@@ -4,7 +4,8 @@ A suite expands into :class:`RunSpec` items, one per map × solver × seed, each
 fully resolved configuration, so that a run can be repeated from its CSV row alone.
 
 Built-in suites: ``paper`` (the scenario1 and scenario2 maps; the paper's testbed is the
-scenario-1 room; zigzag and spiral with the paper's linking threshold), ``generated`` (random
+scenario-1 room; the backtracking tiler as the paper; zigzag and spiral with the paper's
+linking threshold), ``generated`` (random
 rooms and office floors of given tile counts; the run seed picks the workspace), ``tsplib``
 (the ``.tsp``/``.atsp`` files of a folder, pure tour quality). Any other name is read as a suite
 TOML file (:mod:`.suite_file`; :func:`~.suite_file.resolve_suite` finds either).
@@ -278,7 +279,8 @@ def builtin_suite(name: str, *, solver_names: list[str] | None = None, seeds: in
     if tiling_seed == "default":  # paper: one tiling per map (as the paper); else per run
         tiling_seed = PAPER_TILING_SEED if name == "paper" else None
     base = {"time_limit": tl, "profile": profile, "tiling_seed": tiling_seed}
-    if name == "paper":
+    if name == "paper":  # the paper's tiler: backtracking, shapes in a seeded arbitrary order
+        base["tiling"] = "backtrack"
         names = solver_names or default_paper_solvers()
         maps = [MapSpec(m, m) for m in PAPER_MAPS]
         return Suite("paper", "maps", tuple(expand("paper", "maps", maps, names, seeds_l, base,
