@@ -28,6 +28,7 @@ from htetran_opt.maps.builtin import load_map
 from htetran_opt.model.robot import load_robot
 from htetran_opt.motion import plan_motion
 from htetran_opt.motion.audit import audit_motion
+from htetran_opt.planning.params import PlanParams
 from htetran_opt.planning.pipeline import plan
 
 
@@ -42,10 +43,10 @@ def workspace(spec: str, robot):
     return load_map(spec, robot.cell_size_m)
 
 
-def run(spec: str, robot, audit: bool) -> list[dict]:
+def run(spec: str, robot, audit: bool, tiling: str = "auto") -> list[dict]:
     ws = workspace(spec, robot)
     t0 = time.perf_counter()
-    p = plan(ws, robot)
+    p = plan(ws, robot, PlanParams(tiling=tiling))
     t_plan = time.perf_counter() - t0
     rows = []
     for mode in ("sequential", "blended"):
@@ -77,6 +78,8 @@ def main() -> None:
     ap.add_argument("--maps", default="scenario1,scenario2,testbed,room:1,room:2,office:405")
     ap.add_argument("--ros-map", default=None, help="a ROS map .yaml to add (skipped if absent)")
     ap.add_argument("--no-audit", action="store_true", help="timings only")
+    ap.add_argument("--tiling", default="auto", help="tiling method (coverage: deterministic, "
+                    "the same tiles for every code version)")
     args = ap.parse_args()
     robot = load_robot()
     specs = [s for s in args.maps.split(",") if s]
@@ -87,7 +90,7 @@ def main() -> None:
           "| CSV export [s] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for spec in specs:
-        for r in run(spec, robot, not args.no_audit):
+        for r in run(spec, robot, not args.no_audit, args.tiling):
             col = "-" if r["colliding"] is None else str(r["colliding"])
             deep = "-" if r["deepest_mm"] is None else f"{max(0.0, r['deepest_mm']):.1f}"
             name = Path(r["map"]).stem if r["map"].endswith(".yaml") else r["map"]

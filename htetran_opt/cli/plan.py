@@ -156,6 +156,10 @@ def _summary(doc: dict, written) -> None:
           f"(uncovered {doc['uncovered_area_m2']:.3f} m², {100 * doc['uncovered_share']:.1f} %), "
           f"{len(doc['regions'])} region(s)")
     print(coverage_line(doc))
+    from htetran_opt.files.move_records import unreachable_line
+
+    if unreachable_line(doc):
+        print(unreachable_line(doc))
     print(f"tour by {doc['solver']} ({doc['profile']} profile): cost {c['total']:.3f} = "
           f"translation {c['translation']:.3f} + transformation {c['transformation']:.3f} + "
           f"orientation {c['orientation']:.3f}")

@@ -100,6 +100,19 @@ def motion_inputs_from_doc(doc: dict, robot: Robot, where: str = "plan.json"):
             raise PlanFileError(f"{where}: trajectory.vias[{i}] must be "
                                 "{from: tile, to: tile, points: [[x, y], ...]}")
         vias[(v["from"], v["to"])] = np.array(pts, dtype=float).reshape(-1, 2)
+        via_poses = v.get("poses")
+        if via_poses is not None:
+            if not (isinstance(via_poses, list) and len(via_poses) == len(pts) and all(
+                    isinstance(p, list) and len(p) == 6 and all(
+                        isinstance(c, int | float) and not isinstance(c, bool)
+                        and math.isfinite(c) for c in p) for p in via_poses)):
+                raise PlanFileError(f"{where}: trajectory.vias[{i}].poses must hold one "
+                                    "[x, y, psi, h1, h2, h3] per point")
+            full = np.array(via_poses, dtype=float)
+            if not np.allclose(full[:, :2], vias[(v["from"], v["to"])], atol=1e-6):
+                raise PlanFileError(f"{where}: trajectory.vias[{i}].poses do not match its "
+                                    "points")
+            vias[(v["from"], v["to"])] = full
     return q, morph, tours, closed, footprint, vias
 
 
@@ -141,6 +154,16 @@ def motion_from_doc(doc: dict, robot: Robot, *, mode: str = "sequential", speed:
     return build_motion(q, morph, tours, robot, closed=closed, mode=mode, speed=speed,
                         method=method, footprint=footprint, no_footprint_reason=reason,
                         vias=vias)
+
+
+def _via_record(a: int, b: int, p) -> dict:
+    """A via entry: the points [[x, y], ...] and, for planned whole-body moves, the full
+    segment end poses [[x, y, psi, h1, h2, h3], ...] (shape and heading on the way)."""
+    p = np.asarray(p, dtype=float)
+    out = {"from": int(a), "to": int(b), "points": p[:, :2].tolist()}
+    if p.ndim == 2 and p.shape[1] == 6:
+        out["poses"] = p.tolist()
+    return out
 
 
 def trajectory_section(motion: Motion, cost: dict | None = None, *,
@@ -196,8 +219,7 @@ def trajectory_section(motion: Motion, cost: dict | None = None, *,
             for t in motion.tours
         ],
         "segments": segs,
-        "vias": [{"from": a, "to": b, "points": np.asarray(p).tolist()}
-                 for (a, b), p in motion.vias.items()],
+        "vias": [_via_record(a, b, p) for (a, b), p in motion.vias.items()],
     }
     if files is not None:
         out["export"] = {"rate_hz": rate_hz, "files": files}

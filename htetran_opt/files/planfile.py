@@ -80,6 +80,12 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
 
         doc["trajectory"] = trajectory_section(motion, plan.cost.to_dict(), free=ws.free,
                                                files=export_files, rate_hz=export_rate_hz)
+    from htetran_opt.files.move_records import move_records, unreachable_records
+
+    doc["moves"] = move_records(plan)
+    doc["unreachable_tiles"] = unreachable_records(plan)
+    if "trajectory" in doc:
+        doc["trajectory"]["moves"] = doc["moves"]
     return doc_points(doc, frame_of(ws))  # waypoints, paths and vias in the map frame
 
 
