@@ -296,7 +296,7 @@ def test_report_split_sums_to_the_total_and_doc_round_trips(robot, room_plan, mo
     assert t["idle_J"] == pytest.approx(robot.idle_W * t["time_s"])
     assert t["time_s"] == pytest.approx(sum(s["duration_s"] for s in t["segments"]))
     assert t["energy_J"] == pytest.approx(sum(s["energy_J"] for s in t["segments"]))
-    assert t["cost_weight"] == pytest.approx(room_plan.cost)
+    assert t["cost_weight"] == pytest.approx(room_plan.cost.to_dict())
     assert sum(s["part"] == 0 for s in t["segments"]) == len(room_plan.tiles)  # closed tour
     assert t["segments_total"] == len(t["segments"])
     assert t["segments_blended"] + (mode == "blended") * t["segments_fallback"] == (
