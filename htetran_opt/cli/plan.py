@@ -13,10 +13,10 @@ from htetran_opt.cli.export import (
     summary_lines,
 )
 from htetran_opt.errors import HtetranError
+from htetran_opt.files.frames import frame_of
 from htetran_opt.files.outdir import stale_outputs, write_all
 from htetran_opt.files.planfile import plan_to_dict
 from htetran_opt.files.render import render_plan
-from htetran_opt.files.frames import frame_of
 from htetran_opt.maps.builtin import DEFAULT_MAP, DEFAULT_MAPS, load_map
 from htetran_opt.maps.placement import parse_lattice
 from htetran_opt.model.robot import load_robot
