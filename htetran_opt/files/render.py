@@ -200,6 +200,8 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     x0, y0 = ws.origin
     ax.set_xlim(x0, x0 + nx * cell)
     ax.set_ylim(y0, y0 + ny * cell)
+    if ws.yaw:  # drawn in the lattice frame: turn everything into the map frame
+        _turn_to_map(ax, ws, nx * cell, ny * cell)
     ax.set_aspect("equal")
     ax.tick_params(labelsize=tick)
     ax.set_xlabel("x [m]", fontsize=tick)
@@ -213,3 +215,26 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
               loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=tick, borderaxespad=0)
     fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.08)
     plt.close(fig)
+
+
+def _turn_to_map(ax, ws, width: float, height: float) -> None:
+    """Turn every data-space artist by the lattice yaw about the origin, and frame the map."""
+    from matplotlib.transforms import Affine2D
+
+    x0, y0 = ws.origin
+    turn = Affine2D().rotate_around(x0, y0, ws.yaw) + ax.transData
+    from matplotlib.quiver import Quiver
+
+    for art in [*ax.collections, *ax.lines, *ax.texts, *ax.patches]:
+        if isinstance(art, Quiver):  # arrows: move their feet and turn their directions
+            c, s = np.cos(ws.yaw), np.sin(ws.yaw)
+            art.set_offsets(ws.to_map(art.get_offsets()))
+            art.set_UVC(c * art.U - s * art.V, s * art.U + c * art.V)
+        elif art.get_transform() == ax.transData:
+            art.set_transform(turn)
+        elif hasattr(art, "get_offset_transform") and art.get_offset_transform() == ax.transData:
+            art.set_offset_transform(turn)
+    corners = ws.to_map(np.array([[x0, y0], [x0 + width, y0], [x0, y0 + height],
+                                  [x0 + width, y0 + height]]))
+    ax.set_xlim(corners[:, 0].min(), corners[:, 0].max())
+    ax.set_ylim(corners[:, 1].min(), corners[:, 1].max())

@@ -14,11 +14,14 @@ overlaps a *boundary* pixel (a blocked pixel next to a free one). Only boundary 
 tested against wedges (separating axes), which makes one placement cost O(boundary length +
 cells).
 
-The search (:func:`search`): candidate yaws are 0 and the dominant wall directions of the
-image (a magnitude-weighted histogram of gradient orientations modulo 90°); for each yaw an
-n × n grid of offsets within one cell is scored by the free-wedge count; the few best are
+The search (:func:`search`): candidate yaws are the dominant wall directions of the image
+(peaks of a magnitude-weighted histogram of gradient orientations modulo 90°; a peak within
+0.5° of the image axes counts as the image axes). Per yaw the offset is scanned along each
+lattice axis apart (a wall along one axis cares only about the offset across it) and the
+best few of each axis are combined, scored by the free-wedge count; the best few are
 re-scored by the wedges a tiling could cover at best (:func:`coverable`: free wedges that
-some placement covers, in whole tiles per region), and the best is returned.
+some placement covers, in whole tiles per region). A large image is scored on windows with
+the most boundary pixels, and only the chosen placement is computed on all of it.
 """
 
 from __future__ import annotations
@@ -76,6 +79,7 @@ class FloorImage:
 
     def __init__(self, ok: np.ndarray, res_m: float):
         okb = np.asarray(ok, dtype=bool)[::-1]  # row 0 = bottom from here on
+        self.okb = okb
         self.rows, self.cols = okb.shape
         self.res = float(res_m)
         pad = np.zeros((self.rows + 2, self.cols + 2), dtype=bool)  # outside = blocked
@@ -187,18 +191,28 @@ def _square_hits_wedge(centre: np.ndarray, corners: np.ndarray, d: int) -> np.nd
     return hit
 
 
-def dominant_yaws(img: FloorImage, k: int = 2, min_share: float = 0.1) -> list[float]:
-    """Up to ``k`` dominant wall directions [rad, in [-π/4, π/4)] of the image: peaks of the
-    gradient-magnitude-weighted histogram of edge orientations modulo 90° (1° bins, smoothed),
-    refined by the weighted circular mean of the orientations near each peak."""
+def _gradients(img: FloorImage, border: int = 3):
+    """Magnitudes and directions of the blurred image's gradients, ``border`` pixels off its
+    edge (a window's edge is not a wall)."""
     f = _blur(img.pad.astype(np.float32), 2)  # a staircase edge reads as its true direction
     gx = (f[:-2, 2:] + 2 * f[1:-1, 2:] + f[2:, 2:]) - (f[:-2, :-2] + 2 * f[1:-1, :-2] + f[2:, :-2])
     gy = (f[2:, :-2] + 2 * f[2:, 1:-1] + f[2:, 2:]) - (f[:-2, :-2] + 2 * f[:-2, 1:-1] + f[:-2, 2:])
     m = np.hypot(gx, gy)
+    if border:
+        m[:border], m[-border:], m[:, :border], m[:, -border:] = 0, 0, 0, 0
     sel = m > 0
-    if not sel.any():
+    return m[sel].astype(np.float64), np.arctan2(gy[sel], gx[sel]).astype(np.float64)
+
+
+def dominant_yaws(img, k: int = 2, min_share: float = 0.1) -> list[float]:
+    """Up to ``k`` dominant wall directions [rad, in [-π/4, π/4)] of the image (or of a list
+    of windows of it): peaks of the gradient-magnitude-weighted histogram of edge orientations
+    modulo 90° (1° bins, smoothed), refined by the weighted circular mean near each peak."""
+    parts = [_gradients(i) for i in (img if isinstance(img, list | tuple) else [img])]
+    w = np.concatenate([p[0] for p in parts])
+    phi = np.concatenate([p[1] for p in parts])
+    if len(w) == 0:
         return []
-    w, phi = m[sel].astype(np.float64), np.arctan2(gy[sel], gx[sel]).astype(np.float64)
     folded = np.mod(phi, math.pi / 2)  # [0, 90°)
     bins = np.floor(np.degrees(folded)).astype(np.int64) % 90
     hist = np.bincount(bins, weights=w, minlength=90)
@@ -250,26 +264,62 @@ class SearchResult:
     wall_time_s: float
 
 
+def _windows(img: FloorImage, max_pixels: int, block: int = 192):
+    """Up to ``max_pixels`` of the image in square windows, those with the most boundary
+    pixels (where placements differ): [(window image, x0, y0 [m] of its lower-left corner)]."""
+    nbr, nbc = -(-img.rows // block), -(-img.cols // block)
+    bc = np.clip((img.boundary[:, 0] / img.res) // block, 0, nbc - 1).astype(np.int64)
+    br = np.clip((img.boundary[:, 1] / img.res) // block, 0, nbr - 1).astype(np.int64)
+    count = np.bincount(br * nbc + bc, minlength=nbr * nbc)
+    out = []
+    for b in np.argsort(-count, kind="stable")[:max(1, max_pixels // block**2)]:
+        if count[b] == 0:
+            break
+        r0, c0 = (b // nbc) * block, (b % nbc) * block  # rows from the bottom
+        win = img.okb[r0:r0 + block, c0:c0 + block]
+        out.append((FloorImage(win[::-1], img.res), c0 * img.res, r0 * img.res))
+    return out
+
+
 def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
-           rescore: int = 3, rescore_max_wedges: int = 40000) -> SearchResult:
+           rescore: int = 3, rescore_max_wedges: int = 40000,
+           max_pixels: int = 150_000) -> SearchResult:
     """The placement keeping the most coverable floor (see the module docstring).
 
     Per candidate yaw the offset is searched along each lattice axis apart (``steps`` offsets
     within one cell; a wall along one axis cares only about the offset across it), then the
     ``top`` best of each axis are combined. ``rescore``: how many of the best placements by
     free-wedge count are re-scored by :func:`coverable` (what a tiling could cover), when
-    their free wedges number at most ``rescore_max_wedges``."""
+    their free wedges number at most ``rescore_max_wedges``.
+
+    An image of more than ``max_pixels`` pixels is scored on windows of that many pixels in
+    all, those with the most boundary pixels (12 offset steps then), and only the chosen
+    placement is computed on the whole image."""
     t0 = time.perf_counter()
-    yaws = [0.0] + [y for y in dominant_yaws(img) if _angle_gap(y, 0.0) > math.radians(0.5)]
-    seen: dict[tuple[float, int, int], tuple[int, int, Lattice]] = {}
+    windows = None
+    if img.rows * img.cols > max_pixels:
+        windows = _windows(img, max_pixels)
+        steps = min(steps, 12)
+    # the dominant wall directions (one within 0.5° of the image axes is the image axes);
+    # the image axes too only when walls run along them
+    peaks = dominant_yaws([w for w, _, _ in windows] if windows else img)
+    yaws = list(dict.fromkeys(0.0 if _angle_gap(y, 0.0) <= math.radians(0.5) else y
+                              for y in peaks)) or [0.0]
+    seen: dict[tuple[float, int, int], tuple[int, int, Lattice | Placement]] = {}
 
     def score(yaw: float, fx: int, fy: int) -> int:
         key = (yaw, fx % steps, fy % steps)
         if key not in seen:
             c, s = math.cos(yaw), math.sin(yaw)
             u, v = key[1] * cell_m / steps, key[2] * cell_m / steps
-            lat = free_wedges(img, cell_m, Placement(c * u - s * v, s * u + c * v, yaw))
-            seen[key] = (int(lat.free.sum()), len(seen), lat)
+            p = Placement(c * u - s * v, s * u + c * v, yaw)
+            if windows:
+                n = sum(int(free_wedges(w, cell_m, Placement(p.x - x0, p.y - y0, yaw)).free.sum())
+                        for w, x0, y0 in windows)
+                seen[key] = (n, len(seen), p)
+            else:
+                lat = free_wedges(img, cell_m, p)
+                seen[key] = (int(lat.free.sum()), len(seen), lat)
         return seen[key][0]
 
     for yaw in yaws:
@@ -279,6 +329,10 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
             for fy in by:
                 score(yaw, fx, fy)
     scored = sorted(seen.values(), key=lambda t: (-t[0], t[1]))
+    if windows:
+        best = free_wedges(img, cell_m, scored[0][2])
+        return SearchResult(best.trimmed(), int(best.free.sum()), "free_wedges_in_windows",
+                            len(seen), tuple(yaws), time.perf_counter() - t0)
     best, how = scored[0][2], "free_wedges"
     value = scored[0][0]
     if rescore > 1 and value <= rescore_max_wedges:
