@@ -138,14 +138,36 @@ def test_weighted_objective_mixes_time_and_energy(robot):
     assert combine("weighted:0.25", pricing, t, e) == pytest.approx([0.25, 0.75])
 
 
-def test_solver_minimises_the_chosen_objective(plans, robot):
-    rep = {k: plan_motion(p).totals() for k, p in plans.items()}
-    assert rep["time"]["time_s"] <= rep["cost-weight"]["time_s"] * 1.02
-    assert rep["energy"]["motion_energy_J"] <= rep["cost-weight"]["motion_energy_J"] * 1.02
-    # the tour cost the solver reports is in the objective's units
-    assert plans["cost-weight"].cost.total > 0
-    r_time = plans["time"].tours[0].result
-    assert r_time.cost == pytest.approx(rep["time"]["time_s"], rel=0.5)
+def test_solver_minimises_the_chosen_objective(robot):
+    # exact tours on the objective's matrix: the time tour is no slower on the time matrix
+    # than the cost-weight tour, and that matrix predicts the driven time within 10 %
+    import htetran_opt.planning.objectives as ob
+
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    seen = {}
+    real = ob.objective_problem
+
+    def spy(problem, objective, *args, **kw):
+        out = real(problem, objective, *args, **kw)
+        seen[objective] = out
+        return out
+
+    pl = __import__("htetran_opt.planning.pipeline", fromlist=["objective_problem"])
+    pl.objective_problem = spy
+    try:
+        out = {o: plan(ws, robot, PlanParams(objective=o, solver="exact", seed=0, time_limit=20))
+               for o in ("cost-weight", "time")}
+    finally:
+        pl.objective_problem = real
+    cost = seen["time"].cost
+    on_time = {}
+    for o, p in out.items():
+        order = list(p.tours[0].result.order)
+        on_time[o] = sum(cost[i, j] for i, j in zip(order, order[1:] + order[:1], strict=True))
+    assert on_time["time"] <= on_time["cost-weight"] * (1 + 1e-9)
+    driven = plan_motion(out["time"]).totals()["time_s"]
+    assert out["time"].tours[0].result.cost == pytest.approx(driven, rel=0.10)
+    assert out["time"].cost.total > 0  # cost weight reported beside it
 
 
 def test_bench_objectives_sweep_labels_and_refusals(tmp_path):

@@ -211,3 +211,28 @@ def motion_prices(motion, pricing: MovePricing) -> list[list[tuple[tuple[int, ..
             units.append((ks, float(t[i]), float(e[i])))
         out.append(units)
     return out
+
+
+def parts_price(parts, pricing: MovePricing, world=None) -> tuple[float, float]:
+    """Closed-form time [s] and motion energy [J] of a planned move given as its parts
+    (``htetran_opt.motion.moves.Part``: swing, spin, drive, in order), grouped into trajectory
+    segments the way the planner groups them (a swing, then a spin, then a drive; a part of an
+    earlier kind starts a new segment). ``world`` maps the parts' poses to metres."""
+    rank = {"swing": 0, "spin": 1, "drive": 2}
+    segs: list[list] = []
+    last = -1
+    for p in parts:
+        r = rank[p.kind]
+        if segs and r > last:
+            segs[-1].append(p)
+        else:
+            segs.append([p])
+        last = r
+    if not segs:
+        return 0.0, 0.0
+    to_m = world or (lambda q: q)
+    q0 = np.array([to_m(s[0].q_from) for s in segs])
+    q1 = np.array([to_m(s[-1].q_to) for s in segs])
+    coef = np.array([pricing.coef[s[0].morph_from, s[-1].morph_to] for s in segs])
+    t, e = segment_cost(q0, q1, pricing.limits, coef)
+    return float(t.sum()), float(e.sum())

@@ -13,25 +13,33 @@ Objectives by name (checked by :func:`htetran_opt.planning.params.check_objectiv
 Time and energy of a move come in closed form (:mod:`htetran_opt.motion.pricing`) for the
 direct sequential move (shape change, turn, straight drive) between the two tiles. A move the
 whole-body planner routes around obstacles or re-plans is priced higher in the same ratio as
-its planned cost weight exceeds the direct move's (the ``pricer`` of
-:mod:`htetran_opt.planning.move_costs`; the ratio is taken relative to the median over the
-region's pairs, where most moves are direct), so detours cost time and energy too. The plan is then
+its planned cost exceeds the planner's lower bound for the move (the ``pricer`` of
+:mod:`htetran_opt.planning.move_costs`, both in the planner's units), so detours cost time and
+energy too. The plan is then
 driven and reported from the real trajectory.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 import solvers
+from htetran_opt.errors import HtetranError
 from htetran_opt.model.energy import EnergyModel, wrap_angle
-from htetran_opt.motion.pricing import MovePricing
+from htetran_opt.motion.pricing import MovePricing, parts_price
 
 COST_WEIGHT = "cost-weight"
 #: Objective names; ``weighted:W`` takes a weight W in [0, 1].
 NAMES = (COST_WEIGHT, "time", "energy", "weighted:W")
 #: A planned move costs at most this many times the direct move's objective value.
 MAX_DETOUR_SCALE = 20.0
+#: Near pairs per tile whose planned move is priced part by part (the planner's own ``k``).
+NEAR = 24
+#: At most this many searched moves are priced part by part per region (the rest are scaled).
+SEARCH_PAIRS = 5000
+#: Regions up to this many tiles have every pair without a direct move priced as planned.
+ALL_PAIRS_MAX = 150
 
 
 def weight_of(objective: str) -> float:
@@ -72,21 +80,40 @@ def _prices(pricing: MovePricing, sub, src, dst) -> tuple[np.ndarray, np.ndarray
     return t, e
 
 
-def _scale(planned: np.ndarray, direct: np.ndarray) -> np.ndarray:
-    """Planned over direct cost weight, relative to the typical (median) ratio: most moves
-    are direct, and the planner's problem may count its translation in other units (cells)."""
+def _scale(planned: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """The planner's cost of a move over its lower bound for the move (both in the planner's
+    units): 1 for a move as cheap as it can be, more for detours and re-planned moves."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(direct > 1e-12, planned / direct, np.nan)
-    finite = s[np.isfinite(s)]
-    typical = float(np.median(finite)) if finite.size else 1.0
-    s = np.nan_to_num(s / typical, nan=1.0, posinf=MAX_DETOUR_SCALE)
+        s = np.where(bound > 1e-12, planned / bound, 1.0)
+    s = np.nan_to_num(s, nan=1.0, posinf=MAX_DETOUR_SCALE)
     return np.clip(s, 1.0, MAX_DETOUR_SCALE)
 
 
-def objective_problem(problem, objective: str, robot, model: EnergyModel, sub):
+def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray):
+    """Pairs among ``a -> b`` that have no direct move: (indices, time, energy) of the move the
+    planner makes instead (its lattice search), priced part by part, at most SEARCH_PAIRS."""
+    n = pricer.nodes
+    direct = pricer.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
+    todo = np.flatnonzero(~np.isfinite(direct))[:SEARCH_PAIRS]
+    t, e = np.empty(len(todo)), np.empty(len(todo))
+    for k, i in enumerate(todo):
+        try:
+            mv = pricer.plan(int(a[i]), int(b[i]))
+        except HtetranError:  # unreachable: leave the pair to the planned-cost scale
+            t[k] = e[k] = np.nan
+            continue
+        t[k], e[k] = parts_price(mv.parts, pricing, pricer.g.world)
+    ok = np.isfinite(t)
+    return todo[ok], t[ok], e[ok]
+
+
+def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, pricer=None):
     """``problem`` (the region's cost-weight problem, dense or sparse, over the tiles ``sub``)
     with its costs replaced by ``objective``'s; the cost-weight problem itself for
-    ``cost-weight``."""
+    ``cost-weight``. ``pricer``: the planner's :class:`~htetran_opt.planning.move_costs.
+    MovePricer` of the region: near pairs without a direct move are priced as it plans them
+    (part by part), other moves scaled by its planned cost over its lower bound; without it
+    every move is priced as the direct move."""
     if objective == COST_WEIGHT:
         return problem
     pricing = MovePricing.of(robot)
@@ -97,9 +124,12 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub):
         ok = b >= 0
         cost = np.full(b.shape, np.inf)
         t, e = _prices(pricing, sub, a[ok], b[ok])
-        direct_cw = model.terms(sub, a[ok], b[ok]).sum(axis=0)
-        cost[ok] = combine(objective, pricing, t, e) * _scale(
-            problem.neighbour_cost.ravel()[ok], direct_cw)
+        cost[ok] = combine(objective, pricing, t, e)
+        if pricer is not None:
+            cost[ok] *= _scale(problem.neighbour_cost.ravel()[ok],
+                               pricer.lower_bound(a[ok], b[ok]))
+            sel, ts, es = _searched(pricer, pricing, a[ok], b[ok])
+            cost[np.flatnonzero(ok)[sel]] = combine(objective, pricing, ts, es)
 
         def pair_cost(src, dst):
             return combine(objective, pricing, *_prices(pricing, sub, np.asarray(src),
@@ -111,7 +141,24 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub):
     n = len(sub)
     src, dst = np.repeat(np.arange(n), n), np.tile(np.arange(n), n)
     t, e = (x.reshape(n, n) for x in _prices(pricing, sub, src, dst))
-    cost = combine(objective, pricing, t, e) * _scale(problem.cost, model.matrix(sub))
+    cost = combine(objective, pricing, t, e)
+    if pricer is not None:
+        cost *= _scale(problem.cost, pricer.lower_bound(src, dst).reshape(n, n))
+        # pairs without a direct move, priced as the planner moves: every pair of a small
+        # region (a far move the direct price thinks cheap is the first a time tour takes),
+        # the near pairs of a larger one
+        kk = min(NEAR, n - 1)
+        if n <= ALL_PAIRS_MAX:
+            a, b = src[src != dst], dst[src != dst]
+        elif kk > 0:
+            _, near = cKDTree(sub.xy).query(sub.xy, k=kk + 1)
+            a = np.repeat(np.arange(n), near.shape[1])
+            b = np.asarray(near).ravel()
+            keep = a != b
+            a, b = a[keep], b[keep]
+        if kk > 0:
+            sel, ts, es = _searched(pricer, pricing, a, b)
+            cost[a[sel], b[sel]] = combine(objective, pricing, ts, es)
     np.fill_diagonal(cost, 0.0)
     return solvers.Problem(cost, closed=problem.closed, start=problem.start,
                            features=problem.features, name=problem.name)
