@@ -13,9 +13,12 @@ def test_plan_on_default_map(tmp_path, capsys):
     assert main(["plan", "--out", str(tmp_path), "--quiet"]) == 0
     doc = json.loads((tmp_path / "plan.json").read_text())
     assert (tmp_path / "plan.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert doc["map"] == "scenario1" and len(doc["tiles"]) == 56
-    assert sorted(doc["order"]) == list(range(56))
-    assert doc["covered_wedges"] == doc["free_wedges"] == 224 and doc["uncovered_wedges"] == []
+    # tiles no collision-free motion reaches are left out and counted uncovered
+    gone = len(doc["unreachable_tiles"])
+    assert doc["map"] == "scenario1" and len(doc["tiles"]) + gone == 56
+    assert sorted(doc["order"]) == list(range(56 - gone))
+    assert doc["free_wedges"] == 224 and doc["covered_wedges"] == 224 - 4 * gone
+    assert len(doc["uncovered_wedges"]) == 4 * gone
     t = doc["tiles"][0]
     assert set(t) >= {"morphology", "rotation", "blocks", "waypoint"}
     assert len(t["blocks"]) == 4 and len(t["waypoint"]) == 3
