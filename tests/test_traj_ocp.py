@@ -33,7 +33,7 @@ def test_tradeoff_monotone_without_idle():
     # friction work is fixed by the distance and the inertial and copper terms fall as the
     # motion slows down: energy must not increase with T.
     model = PowerModel(idle_power_W=0.0, servo_hold_W=0.0, rolling_coefficient=0.0,
-                       servo_friction_coefficient=0.0)
+                       turn_friction_coefficient=0.0, servo_friction_coefficient=0.0)
     c = tradeoff_curve(START, GOALS[3], LOADS, LIM, power_model=model, mode="blended")
     assert np.all(np.diff(c.durations_s) > 0)
     assert np.all(np.diff(c.energies_J) <= 1e-6 * c.energies_J[0])
@@ -43,7 +43,7 @@ def test_tradeoff_monotone_without_idle():
 
 def test_tradeoff_with_idle_has_motion_part_monotone_and_budget_monotone():
     model = PowerModel(idle_power_W=0.05, servo_hold_W=0.0, rolling_coefficient=0.0,
-                       servo_friction_coefficient=0.0)
+                       turn_friction_coefficient=0.0, servo_friction_coefficient=0.0)
     c = tradeoff_curve(
         START,
         GOALS[3],

@@ -55,7 +55,8 @@ def test_levers_scale_rotational_loads():
     traj = build_trajectory(wp, LIM)
     # without rolling resistance the copper loss is that of the inertial force alone
     model = PowerModel(idle_power_W=0.0, drive_efficiency=1.0)
-    bare = PowerModel(idle_power_W=0.0, drive_efficiency=1.0, rolling_coefficient=0.0)
+    bare = PowerModel(idle_power_W=0.0, drive_efficiency=1.0, rolling_coefficient=0.0,
+                      turn_friction_coefficient=0.0)
     one = energy_of(traj, Loads(heading=[(1.0, 0.1)]), model, rate_hz=2000)
     two = energy_of(traj, Loads(heading=[(1.0, 0.2)]), model, rate_hz=2000)
     assert one.rolling_J == pytest.approx(0.03 * 9.81 * 0.1 * 1.0, rel=1e-6)
