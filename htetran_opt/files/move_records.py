@@ -5,7 +5,7 @@ indices), ``method`` (``direct-source``: shape change and turn at the source, th
 drive; ``direct-target``: drive first, turn and change shape at the target; ``search``: the
 configuration-lattice shortest path), ``cost`` {translation, transformation, orientation,
 total} as driven [kg m], ``length_m`` (distance the pose point drives), ``straight_m``,
-``clearance_m`` (smallest distance of the swept body from a blocked wedge, at most one cell)
+``clearance_m`` (smallest distance of the swept body from a blocked wedge, at most half a cell)
 and ``motion``: the parts in order, each ``{kind: swing|spin|drive, shape, to: [x, y, psi, h1,
 h2, h3]}`` (the pose after the part; one sequential trajectory phase each).
 
