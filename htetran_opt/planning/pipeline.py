@@ -337,7 +337,8 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
                                           f"{ws.name}/region{r}", travel, graph,
                                           pricer if travel == "geodesic" else None)
         # the solver minimises the chosen objective; the plan is priced in all of them
-        problem = objective_problem(problem, params.objective, robot, model, tiles.take(index))
+        problem = objective_problem(problem, params.objective, robot, model, tiles.take(index),
+                                    pricer if travel == "geodesic" else None)
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
         if problem_hook is not None:
             problem_hook(problem)
