@@ -32,8 +32,10 @@ def test_plan_reports_uncovered_wedges(tmp_path):
     assert main(["plan", str(tmp_path / "m.txt"), "--out", str(tmp_path / "o"), "--quiet"]) == 0
     doc = json.loads((tmp_path / "o" / "plan.json").read_text())
     assert doc["free_wedges"] == 30
-    assert len(doc["uncovered_wedges"]) == doc["free_wedges"] - doc["covered_wedges"] == 2
-    assert doc["uncovered_share"] == pytest.approx(2 / 30)
+    # 2 wedges no tile fits, plus the tiles no collision-free motion reaches (left out)
+    uncovered = 2 + 4 * len(doc["unreachable_tiles"])
+    assert len(doc["uncovered_wedges"]) == doc["free_wedges"] - doc["covered_wedges"] == uncovered
+    assert doc["uncovered_share"] == pytest.approx(uncovered / 30)
 
 
 @pytest.mark.parametrize("args, message", [

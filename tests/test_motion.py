@@ -134,7 +134,8 @@ def test_limits_and_power_model_come_from_the_robot(robot):
 @pytest.mark.parametrize("closed", [True, False])
 def test_segments_start_and_end_at_rest_at_their_waypoints(robot, mode, closed):
     p = small_plan(robot, ROOM, closed=closed)
-    motion = mo.plan_motion(p, mode=mode)
+    # nonstop=False: stop at every waypoint (straight runs otherwise pass them without stopping)
+    motion = mo.plan_motion(p, mode=mode, nonstop=False)
     (tour,) = motion.tours
     q = mo.tile_poses(p.tiles, robot)
     n = len(p.tiles)
@@ -149,13 +150,16 @@ def test_segments_start_and_end_at_rest_at_their_waypoints(robot, mode, closed):
         assert np.abs(ends.qd).max() < 1e-9 and np.abs(ends.qdd).max() < 1e-9
         for k, tile, at_tile in ((0, rec["from"], rec["part"] == 0),
                                  (1, rec["to"], rec["part"] == rec["parts"] - 1)):
-            got, want = ends.q[k].copy(), q[tile].copy()
+            if at_tile:
+                want = q[tile].copy()
+            else:  # a via pose of the planned move (part j ends at via j, starts at via j - 1)
+                via = np.asarray(motion.vias[(rec["from"], rec["to"])], dtype=float)
+                want = via[rec["part"] - 1 + k].copy()
+                if want.shape[-1] != 6:  # anchor-only vias: the destination's shape
+                    want = np.r_[want, q[rec["to"]][2:]]
+            got = ends.q[k].copy()
             got[2] = wrap_angle(got[2] - want[2])
             want[2] = 0.0
-            if not at_tile:  # a via point: the destination's shape, anywhere on the route
-                got, want = got[2:], want[2:]
-            if k == 0 and not at_tile:
-                continue
             assert got == pytest.approx(want, abs=1e-9)
     if closed:
         assert tour.records[-1]["to"] == tour.records[0]["from"]
