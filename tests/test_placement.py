@@ -227,4 +227,15 @@ def test_plan_on_a_turned_map_keeps_every_block_on_free_pixels(tmp_path, robot):
                         "--format", "csv", "--out", str(again), "--quiet"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
-    assert (again / "trajectory.csv").read_text() == (out / "trajectory.csv").read_text()
+    # (the same file up to the round-off of the frame transforms and back)
+    a = (out / "trajectory.csv").read_text().splitlines()
+    b = (again / "trajectory.csv").read_text().splitlines()
+    assert len(a) == len(b) and [ln for ln in a if ln.startswith("#")] == [
+        ln for ln in b if ln.startswith("#")]
+    rows_a = [ln for ln in a if not ln.startswith("#")]
+    rows_b = [ln for ln in b if not ln.startswith("#")]
+    assert rows_a[0] == rows_b[0]  # the column header
+    num_a = np.array([[float(v) for v in ln.split(",")[:-1]] for ln in rows_a[1:]])
+    num_b = np.array([[float(v) for v in ln.split(",")[:-1]] for ln in rows_b[1:]])
+    assert num_a.shape == num_b.shape and np.abs(num_a - num_b).max() < 1e-9
+    assert [ln.rsplit(",", 1)[-1] for ln in a] == [ln.rsplit(",", 1)[-1] for ln in b]
