@@ -12,13 +12,13 @@ a fixed validation set of ``--val-size`` tilesets of ``--tiles`` tiles.
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 
 import numpy as np
 
 import solvers
+from htetran_opt.cli.options import parse_pairs
 
 VAL_SEED = 10_000  # validation tilesets use seeds VAL_SEED + i (benchmarks use others)
 
@@ -111,16 +111,7 @@ def validation_set(n: int, size: int, profile: str = "paper"):
 
 
 def _settings(pairs: list[str]) -> dict:
-    out = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise solvers.OptionError(f"--set: expected KEY=VALUE, got {pair!r}")
-        try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
-            out[key] = value
-    return out
+    return parse_pairs(pairs, "--set")
 
 
 def _curriculum(text: str | None, tiles: int) -> list[int]:

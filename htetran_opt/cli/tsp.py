@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import solvers
+from htetran_opt.cli.options import parse_pairs
 from htetran_opt.files.outdir import write_all
 from solvers.tsplib import format_tour, read_tsplib
 
@@ -42,16 +43,7 @@ def add_parser(subparsers) -> None:
 
 
 def _options(pairs: list[str]) -> dict:
-    out = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise solvers.OptionError(f"--option: expected KEY=VALUE, got {pair!r}")
-        try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
-            out[key] = value
-    return out
+    return parse_pairs(pairs, "--option")
 
 
 def run(args) -> int:
