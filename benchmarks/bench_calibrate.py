@@ -27,6 +27,7 @@ from scipy.optimize import least_squares
 
 import htetran_opt as ht
 import trajectories as tj
+from htetran_opt.bench import measure
 from htetran_opt.bench.measure import recorded_command
 from htetran_opt.motion.assemble import plan_motion
 from htetran_opt.motion.kinematics import robot_power_model
@@ -128,11 +129,7 @@ def main(argv: list[str] | None = None) -> int:
             "servo_efficiency",
             "servo_copper_W_per_Nm2", "servo_hold_W")) + f"; masses {list(robot.blocks_kg)} kg.",
     ]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as fh:
-            fh.write(text)
+    measure.emit(lines, args.out)
     return 0
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 import htetran_opt as ht
 import trajectories as tj
+from htetran_opt.bench import measure
 from htetran_opt.bench.measure import recorded_command
 from htetran_opt.instances import random_room, random_tileset
 from htetran_opt.motion.assemble import plan_motion
@@ -141,11 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["## Speed", ""] + speed(robot) + [""]
     if not args.no_plans:
         lines += ["## Plans per objective", ""] + plans(args.maps.split(","), robot)
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        with open(args.out, "w", encoding="utf-8") as fh:
-            fh.write(text)
+    measure.emit(lines, args.out)
     return 0
 
 

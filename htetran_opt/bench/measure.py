@@ -39,3 +39,12 @@ def repo_relative(arg: str) -> str:
 def recorded_command(script: str, argv: Sequence[str]) -> str:
     """``python benchmarks/<script> ARGS`` as recorded beside a result."""
     return " ".join(["python", f"benchmarks/{script}", *(repo_relative(a) for a in argv)])
+
+
+def emit(lines: Sequence[str], out: str | os.PathLike | None) -> str:
+    """Print a result (Markdown lines) and write it to ``out`` when given; returns the text."""
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if out:
+        Path(out).write_text(text, encoding="utf-8")
+    return text
