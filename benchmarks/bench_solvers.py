@@ -13,7 +13,7 @@ Two suites:
 
 Usage::
 
-    python benchmarks/bench_solvers.py --tsplib ../shared/tsplib \
+    python benchmarks/bench_solvers.py --tsplib TSPLIB_DIR \
         --out benchmarks/results/solvers.md
 
 Each row: instance, n, solver (with time limit), cost, gap [%], status, wall time [s].

@@ -17,7 +17,7 @@ Sections (``--parts``, comma-separated):
   instance up to 1,002 nodes in ``--tsplib-dir`` (gaps to the proven optima in OPTIMA.txt).
 
     python benchmarks/bench_tours.py --parts rooms,exact,large,sparse,tsplib \\
-        --tsplib-dir ../shared/tsplib --out benchmarks/results/tours.md
+        --tsplib-dir TSPLIB_DIR --out benchmarks/results/tours.md
 
 Wall times on a shared 2-core machine vary by +-15 % or more under load.
 """
@@ -205,7 +205,8 @@ def main(argv=None) -> int:
     ap.add_argument("--lkh-limit", type=float, default=60.0)
     ap.add_argument("--sparse-sizes", default="10000")
     ap.add_argument("--sparse-limits", default="10,60")
-    ap.add_argument("--tsplib-dir", default="../shared/tsplib")
+    ap.add_argument("--tsplib-dir", default=None,
+                    help="folder of TSPLIB files with an OPTIMA.txt (needed by the tsplib part)")
     ap.add_argument("--tsplib-limit", type=float, default=10.0)
     ap.add_argument("--tsplib-max-n", type=int, default=1002)
     ap.add_argument("--out", default=None, help="write the Markdown here too")
@@ -227,6 +228,8 @@ def main(argv=None) -> int:
         lines += part_sparse(ints(args.sparse_sizes), [0], [float(v) for v in
                                                           args.sparse_limits.split(",")])
     if "tsplib" in parts:
+        if args.tsplib_dir is None:
+            ap.error("the tsplib part needs --tsplib-dir DIR (TSPLIB files with OPTIMA.txt)")
         lines += part_tsplib(Path(args.tsplib_dir), args.tsplib_limit, args.tsplib_max_n)
     text = "\n".join(lines)
     print(text)

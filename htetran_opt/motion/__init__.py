@@ -5,8 +5,9 @@ Modules: ``kinematics`` (robot -> limits, power model, poses, per-segment loads)
 a move, blocked-wedge checks, clearance), ``primitives`` (the configuration lattice's motion
 primitives and their tabled sweeps), ``moves`` (collision-free moves between placements:
 direct motions, lattice search, pricing), ``audit`` (the independent whole-body collision
-check of timed trajectories), ``assemble`` (the trajectories of a plan and their report). May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``;
-plan.json is read and written in :mod:`htetran_opt.files`.
+check of timed trajectories), ``assemble`` (the trajectories of a plan and their report).
+May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``; plan.json is
+read and written in :mod:`htetran_opt.files`.
 """
 
 from htetran_opt.motion.assemble import (
