@@ -62,8 +62,9 @@ Export: ``export(samples, path, format="csv"|"json"|"rosbag", *, frame_id="map")
 
 Modules, a strict stack (each imports only those before it, all at the top):
 ``errors, dofs`` -> ``profile`` (ruckig phases), ``sample`` (tracks, samples) -> ``power``
-(power model, loads) -> ``ocp`` (casadi) -> ``trajectory`` (chains of segments) -> ``energy``
-(the report); ``export/`` reads ``samples`` only.
+(power model, loads) -> ``ocp_shooting`` (the casadi problem of phase specs) -> ``ocp``
+(segments, trade-off curve) -> ``trajectory`` (chains of segments) -> ``energy`` (the report);
+``export/`` reads ``samples`` only.
 
 Every bad input raises :class:`TrajectoryError` (a ``ValueError``) with a one-line message
 naming the field, file line or segment index.

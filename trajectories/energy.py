@@ -6,8 +6,8 @@ hinges: transformation). Idle energy goes to the phase it occurs in; in a blende
 split between the groups in proportion to their motion energy in that phase (equally among the
 groups that move when that is zero, and to translation when nothing moves).
 
-Top of the package's import stack: dofs -> profile, sample -> power -> ocp -> trajectory ->
-energy.
+Top of the package's import stack: dofs -> profile, sample -> power -> ocp_shooting -> ocp ->
+trajectory -> energy.
 """
 
 from __future__ import annotations
