@@ -36,6 +36,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", default="rl_ppo.pt", help="checkpoint file (default rl_ppo.pt)")
     p.add_argument("--resume", default=None, metavar="CKPT",
                    help="continue from a checkpoint (default: start afresh)")
+    p.add_argument("--init", default=None, metavar="WEIGHTS",
+                   help="start a new run from these policy weights (shipped file or "
+                        "checkpoint; fresh critic and optimiser, the file's network settings)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--curriculum", default=None, metavar="N1,N2,...",
                    help="tile counts trained in turn, equal shares of the steps (e.g. 20,50; "
@@ -149,6 +152,11 @@ def check_train_args(args) -> None:
     if parent.exists() and not (parent.is_dir() and os.access(parent, os.W_OK)):
         raise HtetranError(f"--out {out}: cannot write into {parent}")
     _check_device(args.device)
+    if args.resume is not None and args.init is not None:
+        raise HtetranError("--init and --resume: give one (--resume continues a run, --init "
+                           "starts a new one from a policy's weights)")
+    if args.init is not None and not Path(args.init).is_file():
+        raise HtetranError(f"--init {args.init}: no such file")
     if args.resume is not None and args.set:
         _check_resume_settings(args.resume, _settings(args.set))
 
@@ -228,7 +236,7 @@ def run(args) -> int:
 
     try:
         report = train(pool, steps=args.steps, cfg=cfg, curriculum=curriculum, out=args.out,
-                       resume=args.resume, validation=val, progress=progress,
+                       resume=args.resume, init=args.init, validation=val, progress=progress,
                        device=args.device, threads=args.threads, time_limit_s=args.time_limit)
     finally:
         if bar is not None:

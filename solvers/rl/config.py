@@ -9,6 +9,8 @@ from ..errors import OptionError
 
 BASELINES = ("shared", "critic")
 CRITIC_TARGETS = ("per_tile", "reward")
+# The settings that define the network itself; a run fine-tuned from saved weights keeps them.
+NETWORK_KEYS = ("embed", "hidden", "tanh_clip", "glimpses", "cost_bias")
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ import torch
 
 from ..errors import OptionError, SolverError
 from . import checkpoint
-from .config import PPOConfig
+from .config import NETWORK_KEYS, PPOConfig
 from .policy import Critic, PointerPolicy
 from .ppo import collect, ppo_update, prepare, tour_costs
 
@@ -102,19 +102,31 @@ def _check_steps(steps: int, curriculum: Sequence[int]) -> None:
         raise OptionError(f"curriculum: expected tile counts >= 4, got {list(curriculum)!r}")
 
 
+def _fine_tune_config(cfg: PPOConfig, init: str | Path) -> PPOConfig:
+    """``cfg`` with the network settings of the policy in ``init`` (they fix its shape)."""
+    saved = checkpoint.read(init)["config"].to_dict()
+    return PPOConfig.from_dict(cfg.to_dict() | {k: saved[k] for k in NETWORK_KEYS})
+
+
 def train(sample: Sampler, *, steps: int, cfg: PPOConfig | None = None,
           curriculum: Sequence[int] = (20,), out: str | Path | None = None,
-          resume: str | Path | None = None, validation: Validation | None = None,
+          resume: str | Path | None = None, init: str | Path | None = None,
+          validation: Validation | None = None,
           progress: Callable[[dict[str, Any]], None] | None = None,
           device: str | None = None, threads: int | None = None,
           time_limit_s: float | None = None) -> TrainReport:
     """Train (or resume) a policy for ``steps`` batches in all; returns a ``TrainReport``.
 
     cfg: the settings of a new run (a resumed run keeps its checkpoint's; ``threads``
-    overrides the thread count either way). time_limit_s: stop (with a checkpoint) after this
-    many seconds of this call.
+    overrides the thread count either way). init: a policy file (shipped weights or a
+    checkpoint) a new run starts from: its policy weights and network settings, ``cfg``'s
+    training settings, a fresh critic and optimiser (fine-tuning). time_limit_s: stop (with a
+    checkpoint) after this many seconds of this call.
     """
     _check_steps(steps, curriculum)
+    if resume is not None and init is not None:
+        raise OptionError("train: give resume (continue a run) or init (start a new run from "
+                          "a policy's weights), not both")
     dev = pick_device(device)
     doc: dict[str, Any] | None = None
     if resume is not None:
@@ -123,6 +135,13 @@ def train(sample: Sampler, *, steps: int, cfg: PPOConfig | None = None,
             raise SolverError(f"rl-ppo checkpoint {resume}: holds no training state "
                               f"(optimizer, step) to resume from")
         cfg = cfg0
+    elif init is not None:
+        cfg = _fine_tune_config(cfg or PPOConfig(), init)
+        _, start, _, _ = checkpoint.load_models(init)
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(cfg.seed)
+            policy, critic = PointerPolicy(cfg), Critic(cfg)
+        policy.load_state_dict(start.state_dict())
     else:
         cfg = cfg or PPOConfig()
         with torch.random.fork_rng(devices=[]):
