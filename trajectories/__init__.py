@@ -14,7 +14,8 @@ Typical use::
     export(samples, "plan.csv", "csv", frame_id="map")
 
 ``build_trajectory(waypoints, limits=None, *, mode="sequential", blend_allowed=None,
-speed=1.0, method="ruckig", loads=None, power_model=None, ocp_nodes=50) -> Trajectory``
+speed=1.0, method="ruckig", loads=None, power_model=None, ocp_nodes=50, pass_through=None,
+batch=True) -> Trajectory``
 
 - ``waypoints``: (n, 6) poses. Between consecutive ones a rest-to-rest *segment* is planned.
   The heading turns the short way (the goal psi is moved by a multiple of 2 pi, so sampled psi
@@ -36,6 +37,15 @@ speed=1.0, method="ruckig", loads=None, power_model=None, ocp_nodes=50) -> Traje
   ``max(T_min / speed, 1.01 T_min)`` (epsilon-constraint: it walks the segment's time-energy
   front and stops at the energy minimum; needs ``loads`` and uses ``power_model``; ~0.1-1 s
   per segment, for small plans). ``speed=1`` always uses ruckig's time-optimal profiles.
+
+- ``pass_through``: one bool per inner waypoint: where True and the segments on both sides
+  are pure translations along one line, the robot drives through it (:mod:`trajectories.runs`;
+  sequential, ``speed=1``, ruckig only).
+- ``batch``: at ``speed=1`` with ruckig, every phase's time-optimal profile is computed in
+  arrays at once (:mod:`trajectories.batch`, the same closed form ruckig's profiles have; a
+  phase ruckig would synchronise in time, which that closed form does not give, is still
+  planned by ruckig). ``batch=False`` plans phase by phase with ruckig: the reference the batch
+  path is tested against (equal to round-off, ``tests/test_traj_batch.py``).
 
 ``Trajectory``: ``q0``, ``segments`` (each ``Segment``: ``index, q_start, q_goal, mode,
 requested_mode, fallback_reason, t_start, duration, min_duration, phases``; each ``Phase``:
@@ -61,7 +71,8 @@ Export: ``export(samples, path, format="csv"|"json"|"rosbag", *, frame_id="map")
 ``read(path, format=None) -> (Samples, frame_id)``.
 
 Modules, a strict stack (each imports only those before it, all at the top):
-``errors, dofs`` -> ``profile`` (ruckig phases), ``sample`` (tracks, samples) -> ``power``
+``errors, dofs, batch`` (profiles in arrays) -> ``profile`` (ruckig phases), ``sample``
+(tracks, samples) -> ``runs`` (non-stop straight runs), ``power``
 (power model, loads) -> ``ocp_shooting`` (the casadi problem of phase specs) -> ``ocp``
 (segments, trade-off curve) -> ``trajectory`` (chains of segments) -> ``energy`` (the report);
 ``export/`` reads ``samples`` only.

@@ -27,10 +27,9 @@ sequential mode, that does not happen.) ``speed < 1`` (stretched profiles) is no
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from trajectories.batch import cruise_times, short_times
 from trajectories.dofs import HINGES, N_DOF, PSI, Limits, X, Y, wrap_angle
 from trajectories.errors import TrajectoryError
 from trajectories.power import N_FEATURES
@@ -43,25 +42,14 @@ def rest_to_rest(
     """Duration [s], peak rate and ``int al^2`` of time-optimal rest-to-rest profiles over
     ``|distance|`` (any shape; zero distance gives zeros) under the bounds ``(v, a, j)``."""
     d = np.abs(np.asarray(distance, dtype=float))
-    if v * j >= a * a:
-        tj_c, ta_c = a / j, v / a - a / j
-    else:
-        tj_c, ta_c = math.sqrt(v / j), 0.0
-    t1 = 2.0 * tj_c + ta_c
+    tj_c, ta_c, t1 = cruise_times(v, a, j)
     # cruising profiles (the common case for moves between tiles) in one pass
     duration = d / v + t1
     w_peak = np.full(d.shape, float(v))
     accel2 = np.full(d.shape, 2.0 * (j * tj_c) ** 2 * (2.0 * tj_c / 3.0 + ta_c))
     short = np.flatnonzero(d < v * t1)
     if short.size:
-        ds = d.ravel()[short]
-        reach_a = ds >= 2.0 * a**3 / j**2
-        tj = np.where(reach_a, a / j, np.cbrt(ds / (2.0 * j)))
-        tj_a = a / j
-        ta = np.where(
-            reach_a, 0.5 * (-3.0 * tj_a + np.sqrt(np.maximum(tj_a * tj_a + 4.0 * ds / a, 0.0))), 0.0
-        )
-        ta = np.maximum(ta, 0.0)
+        tj, ta = short_times(d.ravel()[short], a, j)
         a_peak = j * tj
         duration.ravel()[short] = 4.0 * tj + 2.0 * ta
         w_peak.ravel()[short] = a_peak * (tj + ta)

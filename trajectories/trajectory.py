@@ -10,19 +10,22 @@ from functools import cached_property
 
 import numpy as np
 
-from trajectories.dofs import N_DOF, Limits, as_poses
+from trajectories.batch import SEQ_ROWS, chain_phases, continuous_headings
+from trajectories.dofs import N_DOF, PSI, Limits, as_poses
 from trajectories.errors import TrajectoryError
 from trajectories.ocp import realise_segment_ocp
 from trajectories.power import Loads, PowerModel, per_segment_loads
 from trajectories.profile import (
     BLENDED,
+    EPS_MOTION,
+    SEQUENTIAL_ORDER,
     PhaseSpec,
     RuckigPlanner,
     continuous_goal,
     phase_specs,
     to_dof_pieces,
 )
-from trajectories.runs import cut, pass_time, straight_runs
+from trajectories.runs import cut, pass_time, run_pieces, straight_runs
 from trajectories.sample import Samples, Track, check_rate, uniform_grid
 
 log = logging.getLogger(__name__)
@@ -187,6 +190,7 @@ def build_trajectory(
     power_model: PowerModel | None = None,
     ocp_nodes: int = 50,
     pass_through: Sequence[bool] | None = None,
+    batch: bool = True,
 ) -> Trajectory:
     """Plan rest-to-rest segments through ``waypoints`` ((n, 6) poses: x, y, psi, h1, h2, h3).
 
@@ -223,16 +227,39 @@ def build_trajectory(
     runs = []
     if mode == SEQUENTIAL and speed == 1.0 and method == "ruckig":
         runs = straight_runs(poses, pass_through)
-    run_phases = _run_translations(poses, runs, lim, planner)
+    if batch and speed == 1.0 and method == "ruckig":
+        segments = _build_batch(poses, lim, mode, allowed, planner, runs)
+    else:
+        run_phases = _run_translations(poses, runs, lim, planner)
+        segments = _build_per_segment(
+            poses, lim, mode, allowed, planner, run_phases, speed, method, seg_loads, model,
+            ocp_nodes,
+        )
+    t = segments[-1].t_end if segments else 0.0
+    if poses.shape[0] > 1:
+        log.debug("planned %d segments, %.3f s", n_seg, t)
+    q0 = poses[0].copy()
+    return Trajectory(q0, tuple(segments), lim, speed, method, tuple(runs))
+
+
+def _fallback(mode: str, allowed: Sequence[bool], k: int) -> tuple[str, str | None]:
+    if mode == BLENDED and not bool(allowed[k]):
+        reason = f"blend_allowed[{k}] is False (caller: blending not allowed)"
+        log.debug("segment %d: %s; planned sequentially", k, reason)
+        return SEQUENTIAL, reason
+    return mode, None
+
+
+def _build_per_segment(
+    poses, lim, mode, allowed, planner, run_phases, speed, method, seg_loads, model, ocp_nodes
+) -> list[Segment]:
+    """Every phase planned on its own (ruckig, or casadi for ``method="ocp"``)."""
     segments: list[Segment] = []
     t = 0.0
     q = poses[0].copy()
-    for k in range(n_seg):
+    for k in range(poses.shape[0] - 1):
         goal = continuous_goal(q, poses[k + 1])
-        used, reason = mode, None
-        if mode == BLENDED and not bool(allowed[k]):
-            used, reason = SEQUENTIAL, f"blend_allowed[{k}] is False (caller: blending not allowed)"
-            log.debug("segment %d: %s; planned sequentially", k, reason)
+        used, reason = _fallback(mode, allowed, k)
         specs = phase_specs(q, goal, lim, used)
         if method == "ocp" and speed < 1.0:
             realised = realise_segment_ocp(specs, planner, seg_loads[k], model, speed, ocp_nodes, k)
@@ -246,25 +273,73 @@ def build_trajectory(
         for spec, (dur, tmin, pieces, meth) in zip(specs, realised, strict=True):
             phases.append(Phase(spec.kind, k, t, dur, tmin, spec.q_from, spec.q_to, pieces, meth))
             t += dur
-        segments.append(
-            Segment(
-                k,
-                q.copy(),
-                goal,
-                used,
-                mode,
-                reason,
-                t0,
-                t - t0,
-                sum(p.min_duration for p in phases),
-                tuple(phases),
-            )
-        )
+        mins = sum(p.min_duration for p in phases)
+        segments.append(Segment(k, q.copy(), goal, used, mode, reason, t0, t - t0, mins,
+                                tuple(phases)))
         q = goal
-    if poses.shape[0] > 1:
-        log.debug("planned %d segments, %.3f s", n_seg, t)
-    q0 = poses[0].copy()
-    return Trajectory(q0, tuple(segments), lim, speed, method, tuple(runs))
+    return segments
+
+
+def _build_batch(poses, lim, mode, allowed, planner, runs) -> list[Segment]:
+    """The same phases as :func:`_build_per_segment` at ``speed=1`` with ruckig, their
+    profiles computed all at once (:mod:`trajectories.batch`); a phase ruckig would
+    synchronise in time is planned by ruckig."""
+    n_seg = poses.shape[0] - 1
+    goals = poses.copy()
+    goals[:, PSI] = continuous_headings(poses[:, PSI])
+    used = [_fallback(mode, allowed, k) for k in range(n_seg)]
+    blended = np.array([u == BLENDED for u, _ in used], dtype=bool)
+    lim5 = np.array([lim.planar.as_tuple(), lim.heading.as_tuple(),
+                     *(h.as_tuple() for h in lim.hinge)])
+    passing = run_pieces(poses, runs, lim.planar.as_tuple()) if runs else None
+    res = chain_phases(goals[:-1], goals[1:], lim5, blended, EPS_MOTION, passing)
+    seg_of, kind_of = res["segment"].tolist(), res["kind"].tolist()
+    durations = res["duration"].tolist()
+    q_from, q_to = res["q_from"], res["q_to"]
+    pieces: list[dict[int, np.ndarray]] = [{} for _ in seg_of]
+    ends = (res["n_pieces"][res["entry_phase"]] + 1).tolist()
+    for p, d, pc, m in zip(res["entry_phase"].tolist(), res["entry_dof"].tolist(),
+                           res["entry_pieces"], ends, strict=True):
+        pieces[p][d] = pc[:, :m]
+    kinds = (*SEQUENTIAL_ORDER, BLENDED)
+    for p in np.flatnonzero(~res["exact"]).tolist():  # time-synchronised by ruckig
+        k = seg_of[p]
+        spec = phase_specs(goals[k], goals[k + 1], lim, used[k][0])[kind_of[p] % SEQ_ROWS]
+        durations[p], axis_pieces = planner.plan(spec, where=f"segment {k} ({spec.kind}): ")
+        pieces[p] = to_dof_pieces(spec, axis_pieces)
+    names = [kinds[c] for c in kind_of]
+    starts = [0.0] * len(durations)
+    t = 0.0
+    for p, dur in enumerate(durations):  # running sums, as the per-segment path adds them
+        starts[p] = t
+        t += dur
+    flat = [
+        _new(Phase, {"kind": kd, "segment": k, "t_start": ts, "duration": dur,
+                     "min_duration": dur, "q_from": qf, "q_to": qt, "pieces": pc,
+                     "method": "ruckig"})
+        for kd, k, ts, dur, qf, qt, pc in zip(names, seg_of, starts, durations, q_from, q_to,
+                                              pieces, strict=True)
+    ]
+    bounds = np.concatenate(([0], np.cumsum(np.where(blended, 1, SEQ_ROWS)))).tolist()
+    ends = starts[1:] + [t]
+    segments: list[Segment] = []
+    for k, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        used_k, reason = used[k]
+        segments.append(_new(Segment, {
+            "index": k, "q_start": goals[k].copy(), "q_goal": goals[k + 1], "mode": used_k,
+            "requested_mode": mode, "fallback_reason": reason, "t_start": starts[lo],
+            "duration": ends[hi - 1] - starts[lo], "min_duration": sum(durations[lo:hi]),
+            "phases": tuple(flat[lo:hi])}))
+    return segments
+
+
+def _new(cls, values: dict):
+    """An instance of the frozen dataclass ``cls`` whose fields are ``values`` (every field,
+    by name), made without its ``__init__`` (which sets each field through
+    ``object.__setattr__``: twice as slow, and the batch path makes four per segment)."""
+    obj = object.__new__(cls)
+    object.__setattr__(obj, "__dict__", values)
+    return obj
 
 
 def _run_translations(
