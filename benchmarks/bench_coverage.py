@@ -14,7 +14,7 @@ in their image, written as ROS maps and read back. Per map:
 Then the placement search alone on 1,500 x 1,500-pixel floors (a block of offices), straight
 and turned. Prints one Markdown table per part.
 
-    python benchmarks/bench_coverage.py [--seeds 4] [--big] [--pairs]
+    python benchmarks/bench_coverage.py [--seeds 4] [--big]
 """
 
 from __future__ import annotations
@@ -33,7 +33,6 @@ from htetran_opt.maps.ros import free_pixels, read_ros_map
 from htetran_opt.model.robot import load_robot
 from htetran_opt.tiling import tile
 from htetran_opt.tiling.bound import coverage_bound
-from htetran_opt.tiling.coverage import tile_coverage
 
 
 def _timed(f, *a, **k):
@@ -42,7 +41,7 @@ def _timed(f, *a, **k):
     return out, time.perf_counter() - t0
 
 
-def office_rows(seeds, cell, folder: Path, pairs: bool):
+def office_rows(seeds, cell, folder: Path):
     rows = []
     for rot in (0.0, 17.0):
         for seed in seeds:
@@ -70,9 +69,6 @@ def office_rows(seeds, cell, folder: Path, pairs: bool):
                 "bound": bound.bound_wedges,
                 "gap": bound.gap(til.n_covered),
             }
-            if pairs:
-                tp = tile_coverage(ws, max_pair_windows=80, time_limit=120.0)
-                row["pairs_gap"] = bound.gap(tp.n_covered)
             rows.append(row)
             print(f"  {row['map']}: {100 * row['auto_covered']:.1f} % of the floor, "
                   f"gap {100 * row['gap']:.2f} %", flush=True)
@@ -97,23 +93,20 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--big", action="store_true", help="also time the 1,500 x 1,500 search")
-    ap.add_argument("--pairs", action="store_true",
-                    help="also the coverage tiler with pair windows (max_pair_windows=80)")
     args = ap.parse_args()
     cell = load_robot().cell_size_m
     with tempfile.TemporaryDirectory() as tmp:
-        rows = office_rows(range(args.seeds), cell, Path(tmp), args.pairs)
+        rows = office_rows(range(args.seeds), cell, Path(tmp))
     print("\n| map | floor m² | origin: lattice allows | origin: covered | auto: lattice "
           "allows | auto: covered | of free wedges | yaw ° | search s | tiling s | covered / "
-          "bound wedges | gap to bound |" + (" gap, pair windows |" if args.pairs else ""))
-    print("|---" * (12 + args.pairs) + "|")
+          "bound wedges | gap to bound |")
+    print("|---" * 12 + "|")
     for r in rows:
         print(f"| {r['map']} | {r['floor_m2']:.2f} | {100 * r['origin_lattice']:.1f} % | "
               f"{100 * r['origin_covered']:.1f} % | {100 * r['auto_lattice']:.1f} % | "
               f"{100 * r['auto_covered']:.1f} % | {100 * r['auto_wedges']:.1f} % | "
               f"{r['yaw_deg']:.2f} | {r['search_s']:.2f} | {r['tile_s']:.1f} | "
-              f"{r['covered']} / {r['bound']} | {100 * r['gap']:.2f} % |"
-              + (f" {100 * r['pairs_gap']:.2f} % |" if args.pairs else ""))
+              f"{r['covered']} / {r['bound']} | {100 * r['gap']:.2f} % |")
     for turned in (False, True):
         sel = [r for r in rows if ("turned" in r["map"]) == turned]
         if sel:

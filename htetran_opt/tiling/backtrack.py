@@ -21,7 +21,7 @@ import numpy as np
 
 from htetran_opt.errors import TilingError
 from htetran_opt.maps.workspace import Workspace
-from htetran_opt.tiling.cover import CoverState
+from htetran_opt.tiling.cover import CoverState, wedge_neighbours
 from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 
@@ -61,21 +61,6 @@ def tile_backtrack(ws: Workspace, *, max_steps: int = 200_000, time_limit: float
     return from_choice(ws, cand, np.array(chosen, dtype=np.int64), "backtrack",
                        {"steps": steps_total, "wall_time_s": time.perf_counter() - t0,
                         "seed": seed})
-
-
-def wedge_neighbours(shape) -> np.ndarray:
-    """(ny*nx*4, 3) wedge ids of the three edge neighbours of every wedge (-1 off the map)."""
-    ny, nx, _ = shape
-    cy, cx, d = np.meshgrid(np.arange(ny), np.arange(nx), np.arange(4), indexing="ij")
-    wid = (cy * nx + cx) * 4
-    inside = [wid + (d + 1) % 4, wid + (d + 3) % 4]
-    # across the cell edge: S -> N of the cell below, E -> W of the right cell, ...
-    dx = np.array([0, 1, 0, -1])[d]
-    dy = np.array([-1, 0, 1, 0])[d]
-    ox, oy = cx + dx, cy + dy
-    ok = (ox >= 0) & (ox < nx) & (oy >= 0) & (oy < ny)
-    across = np.where(ok, (oy * nx + ox) * 4 + (d + 2) % 4, -1)
-    return np.stack(inside + [across], axis=-1).reshape(-1, 3)
 
 
 def _arbitrary_order(options: np.ndarray, morph: np.ndarray,

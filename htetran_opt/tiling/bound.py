@@ -40,10 +40,25 @@ class CoverageBound:
         return (self.bound_wedges - covered_wedges) / self.bound_wedges
 
 
-def coverage_bound(ws: Workspace, cand: Candidates | None = None) -> CoverageBound:
+def packing_lp(wedges: np.ndarray) -> float:
+    """The LP relaxation of packing the placements ``wedges`` (k, 4): the most placements,
+    each in [0, 1], with at most one on every wedge. No packing has more (a valid bound)."""
     from scipy.optimize import linprog
     from scipy.sparse import csr_matrix
 
+    if len(wedges) == 0:
+        return 0.0
+    wedge_ids, col = np.unique(wedges.ravel(), return_inverse=True)
+    a = csr_matrix((np.ones(wedges.size), (col, np.repeat(np.arange(len(wedges)), 4))),
+                   shape=(len(wedge_ids), len(wedges)))
+    res = linprog(-np.ones(len(wedges)), A_ub=a, b_ub=np.ones(len(wedge_ids)), bounds=(0, 1),
+                  method="highs")
+    if res.status != 0:  # cannot happen for a bounded packing LP; stay a valid bound
+        return float(len(wedges))
+    return float(-res.fun)
+
+
+def coverage_bound(ws: Workspace, cand: Candidates | None = None) -> CoverageBound:
     t0 = time.perf_counter()
     cand = candidates(ws) if cand is None else cand
     labels, k = ws.regions()
@@ -60,16 +75,7 @@ def coverage_bound(ws: Workspace, cand: Candidates | None = None) -> CoverageBou
             records.append({"region": r, "free_wedges": free_r, "coverable_wedges": n_cov,
                             "lp_tiles": 0.0, "bound_wedges": 0})
             continue
-        w = cand.wedges[rows]
-        wedge_ids, col = np.unique(w.ravel(), return_inverse=True)
-        a = csr_matrix((np.ones(w.size), (col, np.repeat(np.arange(len(rows)), 4))),
-                       shape=(len(wedge_ids), len(rows)))
-        res = linprog(-np.ones(len(rows)), A_ub=a, b_ub=np.ones(len(wedge_ids)),
-                      bounds=(0, 1), method="highs")
-        if res.status != 0:  # cannot happen for a bounded packing LP; stay a valid bound
-            lp = len(rows)
-        else:
-            lp = float(-res.fun)
+        lp = packing_lp(cand.wedges[rows])
         bound = 4 * min(math.floor(lp + 1e-6), n_cov // 4)
         records.append({"region": r, "free_wedges": free_r, "coverable_wedges": n_cov,
                         "lp_tiles": lp, "bound_wedges": bound})

@@ -85,3 +85,18 @@ class CoverState:
     def skip(self, w: int) -> None:
         """Leave wedge w uncovered for good (greedy coverage only)."""
         self.open[w] = False
+
+
+def wedge_neighbours(shape) -> np.ndarray:
+    """(ny*nx*4, 3) wedge ids of the three edge neighbours of every wedge (-1 off the map)."""
+    ny, nx, _ = shape
+    cy, cx, d = np.meshgrid(np.arange(ny), np.arange(nx), np.arange(4), indexing="ij")
+    wid = (cy * nx + cx) * 4
+    inside = [wid + (d + 1) % 4, wid + (d + 3) % 4]
+    # across the cell edge: S -> N of the cell below, E -> W of the right cell, ...
+    dx = np.array([0, 1, 0, -1])[d]
+    dy = np.array([-1, 0, 1, 0])[d]
+    ox, oy = cx + dx, cy + dy
+    ok = (ox >= 0) & (ox < nx) & (oy >= 0) & (oy < ny)
+    across = np.where(ok, (oy * nx + ox) * 4 + (d + 2) % 4, -1)
+    return np.stack(inside + [across], axis=-1).reshape(-1, 3)

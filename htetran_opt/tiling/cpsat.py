@@ -98,8 +98,14 @@ def _b2_heading(cand: Candidates) -> np.ndarray:
 
 def cover_max_cpsat(ws: Workspace, *, allowed: np.ndarray | None = None,
                     time_limit: float = 10.0, seed: int = 0, workers: int = 1,
-                    hint: np.ndarray | None = None, cand: Candidates | None = None):
-    """Maximum coverage of the free (and allowed) wedges; returns (chosen rows, info)."""
+                    hint: np.ndarray | None = None, cand: Candidates | None = None,
+                    at_least: int | None = None, linearization: int = 1):
+    """Maximum coverage of the free (and allowed) wedges; returns (chosen rows, info, cand).
+
+    ``hint``: rows of a known packing (every other row is hinted 0); ``at_least``: only
+    packings of that many placements count (a window repair asks for one more than it has, so
+    a window that cannot gain is proved so instead of re-solved); ``linearization``: CP-SAT's
+    ``linearization_level`` (2 adds the packing's LP cuts, which settles small windows fast)."""
     from ortools.sat.python import cp_model
 
     cand = candidates(ws, allowed) if cand is None else cand
@@ -112,18 +118,23 @@ def cover_max_cpsat(ws: Workspace, *, allowed: np.ndarray | None = None,
     for rows in by_wedge.values():
         if len(rows) > 1:
             model.AddAtMostOne(x[i] for i in rows)
+    if at_least is not None:
+        model.Add(sum(x) >= int(at_least))
     model.Maximize(sum(x))
     if hint is not None:
-        for i in hint:
-            model.AddHint(x[int(i)], 1)
-    return _solve(model, x, time_limit, seed, workers) + (cand,)
+        on = np.zeros(len(cand), dtype=bool)
+        on[np.asarray(hint, dtype=np.int64)] = True
+        for i, v in enumerate(on.tolist()):
+            model.AddHint(x[i], v)
+    return _solve(model, x, time_limit, seed, workers, linearization) + (cand,)
 
 
-def _solve(model, x, time_limit, seed, workers):
+def _solve(model, x, time_limit, seed, workers, linearization: int = 1):
     from ortools.sat.python import cp_model
 
     solver = cp_model.CpSolver()
     params = solver.parameters
+    params.linearization_level = int(linearization)
     params.max_deterministic_time = float(time_limit)
     params.max_time_in_seconds = 3.0 * float(time_limit) + 10.0
     params.random_seed = seed32(seed)  # CP-SAT takes a 31-bit seed
