@@ -28,7 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from htetran_opt.maps.floorplans import UNKNOWN, office_image, write_ros_map
-from htetran_opt.maps.placement import FloorImage, search
+from htetran_opt.maps.pixel_wedges import FloorImage
+from htetran_opt.maps.placement import search
 from htetran_opt.maps.ros import free_pixels, read_ros_map
 from htetran_opt.model.robot import load_robot
 from htetran_opt.tiling import tile

@@ -8,7 +8,8 @@ import math
 import numpy as np
 
 from htetran_opt.maps.floorplans import office_image
-from htetran_opt.maps.placement import FloorImage, search
+from htetran_opt.maps.pixel_wedges import FloorImage
+from htetran_opt.maps.placement import search
 from htetran_opt.maps.ros import free_pixels
 from htetran_opt.maps.workspace import Workspace
 from htetran_opt.tiling.bound import coverage_bound, packing_lp

@@ -17,15 +17,10 @@ import pytest
 
 from htetran_opt.errors import MapError
 from htetran_opt.maps.floorplans import office_image, write_ros_map
-from htetran_opt.maps.placement import (
-    FloorImage,
-    Placement,
-    dominant_yaws,
-    free_wedges,
-    parse_lattice,
-    search,
-)
+from htetran_opt.maps.pixel_wedges import FloorImage, Placement, free_wedges
+from htetran_opt.maps.placement import parse_lattice, search
 from htetran_opt.maps.ros import free_pixels, read_ros_map, resample
+from htetran_opt.maps.wall_directions import dominant_yaws
 
 CELL = 0.21 * math.sqrt(2)
 
