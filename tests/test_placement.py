@@ -18,7 +18,7 @@ import pytest
 from htetran_opt.errors import MapError
 from htetran_opt.maps.floorplans import office_image, write_ros_map
 from htetran_opt.maps.pixel_wedges import FloorImage, Placement, free_wedges
-from htetran_opt.maps.placement import parse_lattice, search
+from htetran_opt.maps.placement import _refine, parse_lattice, search
 from htetran_opt.maps.ros import free_pixels, read_ros_map, resample
 from htetran_opt.maps.wall_directions import dominant_yaws
 
@@ -128,6 +128,34 @@ def test_search_finds_the_lattice_a_room_was_drawn_on():
     assert origin.free.sum() < 4 * 5 * 7  # at the origin the walls cut every border cell
     assert found.lattice.free.sum() == 4 * 5 * 7  # the room's own lattice: every wedge free
     assert found.lattice.free.all()
+
+
+def test_refinement_climbs_to_the_best_offset_and_turn():
+    # a count peaked at a placement off every grid point: the pattern search walks to it
+    target = (0.011, -0.007, math.radians(0.13))
+
+    def count(q):
+        d = ((q.x - target[0]) / 0.001) ** 2 + ((q.y - target[1]) / 0.001) ** 2 + (
+            (q.yaw - target[2]) / math.radians(0.01)) ** 2
+        return -int(d)
+
+    start = Placement(0.0, 0.0, 0.0)
+    p, n = _refine(start, count(start), count, 1 / 24, (0.0, 0.0), CELL, max_evals=400,
+                   rounds=6)
+    assert n == count(p) > count(start)
+    assert abs(p.x - target[0]) < 0.004 and abs(p.y - target[1]) < 0.004
+    assert abs(p.yaw - target[2]) < math.radians(0.03)
+
+
+def test_refinement_keeps_more_wedges_on_turned_offices():
+    # (not an invariant: the re-scoring by coverable wedges picks among the best few)
+    for seed in (1, 3):
+        ok = free_pixels(office_image(seed, rotate_deg=17.0).astype(float), negate=False,
+                         free_thresh=0.196, mode="trinary")
+        img = FloorImage(ok, 0.05)
+        grid, refined = search(img, CELL, refine=False), search(img, CELL)
+        assert refined.lattice.free.sum() >= grid.lattice.free.sum()
+        assert refined.candidates > grid.candidates  # it did look beyond the grid
 
 
 def _office_map(tmp_path, rotate=0.0, yaw=0.0, size=(9.0, 6.0), seed=0, name="office"):

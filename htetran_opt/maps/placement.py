@@ -7,10 +7,12 @@ image axes).
 
 The search (:func:`search`): per candidate yaw the offset is scanned along each lattice axis
 apart (a wall along one axis cares only about the offset across it) and the best few of each
-axis are combined, scored by the free-wedge count; the best few are re-scored by the wedges a
+axis are combined, scored by the free-wedge count; the best of them is refined jointly in
+offset and rotation (a pattern search: half-step shifts along the lattice axes and 0.1° turns
+about the image centre, the steps halved twice); the best few are re-scored by the wedges a
 tiling could cover at best (:func:`coverable`: free wedges that some placement covers, in
-whole tiles per region). A large image is scored on windows with the most boundary pixels,
-and only the chosen placement is computed on all of it.
+whole tiles per region). A large image is scored on windows with the most boundary pixels;
+the refined and the unrefined best are then computed on all of it and the better one kept.
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ def _windows(img: FloorImage, max_pixels: int, block: int = 192):
 
 def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
            rescore: int = 3, rescore_max_wedges: int = 40000,
-           max_pixels: int = 150_000) -> SearchResult:
+           max_pixels: int = 150_000, refine: bool = True) -> SearchResult:
     """The placement keeping the most coverable floor (see the module docstring).
 
     Per candidate yaw the offset is searched along each lattice axis apart (``steps`` offsets
@@ -63,9 +65,13 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
     free-wedge count are re-scored by :func:`coverable` (what a tiling could cover), when
     their free wedges number at most ``rescore_max_wedges``.
 
+    ``refine``: then move the best placement by half an offset step along either lattice
+    axis or turn it by 0.1° about the image centre while that frees more wedges, halving the
+    steps twice (:func:`_refine`).
+
     An image of more than ``max_pixels`` pixels is scored on windows of that many pixels in
-    all, those with the most boundary pixels (12 offset steps then), and only the chosen
-    placement is computed on the whole image."""
+    all, those with the most boundary pixels (12 offset steps then), and only the refined and
+    the grid's best placement are computed on the whole image."""
     t0 = time.perf_counter()
     windows = None
     if img.rows * img.cols > max_pixels:
@@ -76,22 +82,24 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
     peaks = dominant_yaws([w for w, _, _ in windows] if windows else img)
     yaws = list(dict.fromkeys(0.0 if angle_gap(y, 0.0) <= math.radians(0.5) else y
                               for y in peaks)) or [0.0]
-    seen: dict[tuple[float, int, int], tuple[int, int, Lattice | Placement]] = {}
+    seen: dict[tuple, tuple[int, int, Lattice | Placement]] = {}
 
-    def score(yaw: float, fx: int, fy: int) -> int:
-        key = (yaw, fx % steps, fy % steps)
+    def count(key, p: Placement) -> int:
+        """Free wedges of ``p`` (in the windows of a large image), remembered under ``key``."""
         if key not in seen:
-            c, s = math.cos(yaw), math.sin(yaw)
-            u, v = key[1] * cell_m / steps, key[2] * cell_m / steps
-            p = Placement(c * u - s * v, s * u + c * v, yaw)
             if windows:
-                n = sum(int(free_wedges(w, cell_m, Placement(p.x - x0, p.y - y0, yaw)).free.sum())
+                n = sum(int(free_wedges(w, cell_m, Placement(p.x - x0, p.y - y0, p.yaw)).free.sum())
                         for w, x0, y0 in windows)
                 seen[key] = (n, len(seen), p)
             else:
                 lat = free_wedges(img, cell_m, p)
                 seen[key] = (int(lat.free.sum()), len(seen), lat)
         return seen[key][0]
+
+    def score(yaw: float, fx: int, fy: int) -> int:
+        key = (yaw, fx % steps, fy % steps)
+        u, v = key[1] / steps, key[2] / steps
+        return count(key, _moved(Placement(0.0, 0.0, yaw), u, v, 0.0, cell_m, img.size_m))
 
     for yaw in yaws:
         bx = sorted(range(steps), key=lambda f: (-score(yaw, f, 0), f))[:top]
@@ -100,8 +108,15 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
             for fy in by:
                 score(yaw, fx, fy)
     scored = sorted(seen.values(), key=lambda t: (-t[0], t[1]))
-    if windows:
-        best = free_wedges(img, cell_m, scored[0][2])
+    grid_best = scored[0][2]
+    if refine:  # joint offset + rotation refinement of the best grid point
+        start = grid_best if isinstance(grid_best, Placement) else grid_best.placement
+        _refine(start, scored[0][0], lambda q: count(("refine", q), q), cell_m / steps,
+                img.size_m, cell_m)
+        scored = sorted(seen.values(), key=lambda t: (-t[0], t[1]))
+    if windows:  # the windows are a proxy: the refined placement must win on the whole image
+        best = max((free_wedges(img, cell_m, p) for p in dict.fromkeys(
+            (scored[0][2], grid_best))), key=lambda lat: int(lat.free.sum()))
         return SearchResult(best.trimmed(), int(best.free.sum()), "free_wedges_in_windows",
                             len(seen), tuple(yaws), time.perf_counter() - t0)
     best, how = scored[0][2], "free_wedges"
@@ -113,6 +128,42 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
         how = "coverable"
     return SearchResult(best.trimmed(), int(value), how, len(seen), tuple(yaws),
                         time.perf_counter() - t0)
+
+
+def _moved(p: Placement, du: float, dv: float, dyaw: float, cell_m: float, size_m
+           ) -> Placement:
+    """``p`` shifted by (du, dv) cells along its own axes, then turned by ``dyaw`` about the
+    image centre (the lattice point under the centre stays under it)."""
+    c, s = math.cos(p.yaw), math.sin(p.yaw)
+    x, y = p.x + cell_m * (c * du - s * dv), p.y + cell_m * (s * du + c * dv)
+    if not dyaw:
+        return Placement(x, y, p.yaw)
+    cx, cy = size_m[0] / 2, size_m[1] / 2
+    cr, sr = math.cos(dyaw), math.sin(dyaw)
+    ex, ey = x - cx, y - cy
+    return Placement(cx + cr * ex - sr * ey, cy + sr * ex + cr * ey, p.yaw + dyaw)
+
+
+def _refine(p: Placement, n: int, count, step_cells: float, size_m, cell_m: float,
+            yaw_step: float = math.radians(0.1), rounds: int = 3, max_evals: int = 80):
+    """Pattern search from ``p`` (``n`` free wedges by ``count``): the six moves of half an
+    offset step along a lattice axis or ``yaw_step`` about the image centre, taken while one
+    frees more wedges, then the steps halved; ``rounds`` step sizes, ``max_evals`` counts."""
+    du, dyaw, evals = step_cells / 2, yaw_step, 0
+    for _ in range(rounds):
+        improved = True
+        while improved and evals < max_evals:
+            improved = False
+            for move in ((du, 0, 0), (-du, 0, 0), (0, du, 0), (0, -du, 0), (0, 0, dyaw),
+                         (0, 0, -dyaw)):
+                q = _moved(p, *move, cell_m, size_m)
+                m = count(q)
+                evals += 1
+                if m > n:
+                    p, n, improved = q, m, True
+                    break
+        du, dyaw = du / 2, dyaw / 2
+    return p, n
 
 
 def coverable(free: np.ndarray, cell_m: float = 1.0) -> int:
