@@ -197,6 +197,12 @@ _add(SolverSpec(
     options=_SWEEP_OPTS,
 ))
 
+# options the two RL policies share
+_RL_SAMPLES = Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
+                     kind="int", low=1)
+_RL_TEMPERATURE = Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
+                         kind="float", low=0, low_open=True)
+_RL_THREADS = Option("threads", 1, "torch threads while decoding", kind="int", low=1, high=256)
 _add(SolverSpec(
     name="rl-ppo",
     entry_point="solvers.rl.infer:rl_ppo",
@@ -211,16 +217,13 @@ _add(SolverSpec(
                                         "sampled tours) or 'multistart' (greedy from every "
                                         "start tile when the start is free)",
                     kind="choice", choices=("greedy", "sample", "multistart")),
-             Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
-                    kind="int", low=1),
-             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
-                    kind="float", low=0, low_open=True),
+             _RL_SAMPLES, _RL_TEMPERATURE,
              Option("augment", True, "also decode the 3 other quarter turns of the tileset "
                                      "(positions and headings; never mirrored)", kind="bool"),
              Option("weights", None, "checkpoint file (None: the shipped "
                                      "solvers/rl/weights/rl_ppo.pt)", kind="path",
                     none_ok=True),
-             Option("threads", 1, "torch threads while decoding", kind="int", low=1, high=256)),
+             _RL_THREADS),
 ))
 _add(SolverSpec(
     name="rl-ppo-pure",
@@ -235,15 +238,12 @@ _add(SolverSpec(
     options=(Option("decode", "greedy", "'greedy' (one tour, the paper's), 'sample' or "
                                         "'multistart' (as rl-ppo)",
                     kind="choice", choices=("greedy", "sample", "multistart")),
-             Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
-                    kind="int", low=1),
-             Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
-                    kind="float", low=0, low_open=True),
+             _RL_SAMPLES, _RL_TEMPERATURE,
              Option("augment", False, "also decode the 3 other quarter turns", kind="bool"),
              Option("weights", None, "checkpoint file (None: the shipped "
                                      "solvers/rl/weights/rl_ppo_pure.pt)", kind="path",
                     none_ok=True),
-             Option("threads", 1, "torch threads while decoding", kind="int", low=1, high=256)),
+             _RL_THREADS),
 ))
 
 BUILTIN: tuple[SolverSpec, ...] = tuple(_specs)
