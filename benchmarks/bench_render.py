@@ -81,12 +81,8 @@ def main(argv: list[str] | None = None) -> int:
         "| output | wall time [s] | size |",
         "|---|---|---|",
         *(f"| {name} | {t:.1f} | {size} |" for name, t, size in rows),
-        "",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text)
+    measure.emit(lines, args.out)
     return 0
 
 

@@ -169,10 +169,7 @@ def main() -> int:
             f"({100 * (1 - r['geodesic_cost'] / r['straight_driven_cost']):+.1f} % saved) "
             f"| {r['posed_cost']:.2f} ({100 * (1 - r['posed_cost'] / r['geodesic_cost']):+.1f} "
             "% saved) |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        Path(args.out).write_text(text)
+    measure.emit(lines, args.out)
     return 0
 
 
