@@ -73,3 +73,11 @@ def test_contact_tie_break_leaves_fewer_holes():
     hug = greedy_cover(cand.wedges, ws.free.size, ws.free.ravel(), wedge_neighbours(ws.free.shape))
     assert len(hug) >= len(plain)
     assert 4 * len(hug) <= 4 * math.floor(packing_lp(cand.wedges) + 1e-6)
+
+
+def test_the_cap_stops_the_repair_and_says_so():
+    ws = _office_ws(1, 17.0)
+    t = tile_coverage(ws, time_limit=0.0)
+    check_tiling(t)
+    assert t.stats["wall_capped"] and t.stats["repair_windows"] == 0
+    assert t.n_covered == t.stats["greedy_covered_wedges"]

@@ -67,6 +67,7 @@ def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int) -> 
             part = tile_coverage(sub, time_limit=time_limit, seed=seed)
             record["method"] = "coverage"
         record["uncovered_wedges"] = len(part.uncovered)
+        record["wall_capped"] = bool(part.stats.get("wall_capped", False))
         parts.append(part)
         records.append(record)
     merged = merge(ws, parts, "auto")

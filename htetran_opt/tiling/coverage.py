@@ -9,16 +9,17 @@ through the room).
 Then a repair focused on the holes. A hole of one to three wedges on its own can never be
 filled: a window around it holds a count of free wedges that is not a multiple of 4. So each
 window is the box around a hole and its nearest holes of the same region that together hold
-at least 4 wedges (then 8), padded by one cell (then two). The tiles touching the window are
-released, and CP-SAT re-solves the window for maximum coverage, asked for one tile more than
-before. The window's LP bound (:func:`htetran_opt.tiling.bound.packing_lp`) skips windows
+at least 4 wedges (then 8, then 12), padded by one cell (then two). The tiles touching the
+window are released, and CP-SAT re-solves the window for maximum coverage, asked for one tile
+more than before. The window's LP bound (:func:`htetran_opt.tiling.bound.packing_lp`) skips windows
 that cannot gain before CP-SAT is called. The cheapest windows are tried first. After a gain,
 the windows near it are tried again, and the search falls back to the cheapest kind.
 No block is ever put on an obstacle: candidates only use free wedges.
 
 The repair stops after ``max_windows`` CP-SAT windows, or when no window of any kind can
 gain. It is deterministic: the same seed gives the same tiling. ``time_limit`` is only a
-wall-clock safety cap, flagged in the stats when hit.
+safety cap on this process's CPU time (not wall time, which a shared machine inflates),
+flagged in the stats (``wall_capped``) when hit.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from htetran_opt.tiling.cpsat import cover_max_cpsat
 from htetran_opt.tiling.model import Candidates, Tiling, candidates, from_choice
 
 #: window kinds, cheapest first: (hole wedges the window must hold, padding in cells)
-WINDOW_LEVELS = ((4, 1), (4, 2), (8, 1), (8, 2))
+WINDOW_LEVELS = ((4, 1), (4, 2), (8, 1), (8, 2), (12, 2))
 
 
 def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray,
@@ -66,13 +67,15 @@ def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray,
 
 
 def tile_coverage(ws: Workspace, *, repair: bool = True, window_time_limit: float = 0.2,
-                  max_windows: int = 60, max_span: int = 10, time_limit: float = 60.0,
+                  max_windows: int = 60, max_span: int = 12, time_limit: float = 60.0,
                   seed: int = 0, cand: Candidates | None = None) -> Tiling:
     """Greedy cover, then the hole-focused window repair (see the module docstring).
 
     ``window_time_limit``: CP-SAT's deterministic time per window; ``max_windows``: CP-SAT
-    windows at most; ``max_span``: the widest window side [cells]."""
-    t0 = time.perf_counter()
+    windows at most; ``max_span``: the widest window side [cells]; ``time_limit``: the cap on
+    this process's CPU time [s] (a safety cap: a loaded machine does not cut the repair short,
+    so the result stays the same)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     cand = candidates(ws) if cand is None else cand
     chosen = np.array(greedy_cover(cand.wedges, ws.free.size, ws.free.ravel(),
                                    wedge_neighbours(ws.free.shape)), dtype=np.int64)
@@ -81,14 +84,14 @@ def tile_coverage(ws: Workspace, *, repair: bool = True, window_time_limit: floa
              "wall_capped": False}
     if repair:
         chosen = _repair(ws, cand, chosen, stats, window_time_limit, max_windows, max_span,
-                         time_limit - (time.perf_counter() - t0), seed)
+                         time_limit - (time.process_time() - c0), seed)
     stats.update({"greedy_covered_wedges": greedy_covered,
                   "wall_time_s": time.perf_counter() - t0})
     return from_choice(ws, cand, chosen, "coverage", stats)
 
 
 def _repair(ws, cand, chosen, stats, window_limit, max_windows, max_span, budget, seed):
-    t0 = time.perf_counter()
+    c0 = time.process_time()
     # a wedge no placement can cover ("dead") is a hole forever: it never counts
     coverable = np.zeros(ws.free.size, dtype=bool)
     coverable[cand.wedges.ravel()] = True
@@ -101,7 +104,7 @@ def _repair(ws, cand, chosen, stats, window_limit, max_windows, max_span, budget
         gained = None
         for rect in _hole_windows(ws, _holes(ws, cand, chosen, coverable), labels, need, pad,
                                   max_span):
-            if time.perf_counter() - t0 > budget:
+            if time.process_time() - c0 > budget:
                 stats["wall_capped"] = True
                 return chosen
             if rect in tried:
