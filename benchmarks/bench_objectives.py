@@ -60,9 +60,9 @@ def plans(maps: list[str], robot) -> list[str]:
         for obj in OBJECTIVES:
             p = plan(ws, robot, ht.PlanParams(objective=obj, seed=0), tiling=tiling)
             tot = plan_motion(p).totals()
-            rows.append((obj, tot["time_s"], tot["motion_energy_J"], tot["idle_J"],
+            rows.append((obj, tot.report.time_s, tot.motion_energy_J, tot.report.idle_J,
                          float(p.cost.total)))
-            print(f"  {spec} {obj}: {tot['time_s']:.1f} s, {tot['motion_energy_J']:.1f} J",
+            print(f"  {spec} {obj}: {tot.report.time_s:.1f} s, {tot.motion_energy_J:.1f} J",
                   file=sys.stderr, flush=True)
         nd = front([(r[1], r[2]) for r in rows])
         for i, (obj, t, e, idle, cw) in enumerate(rows):

@@ -67,7 +67,7 @@ def run(spec: str, robot, audit: bool, tiling: str = "auto") -> list[dict]:
             "map": spec, "mode": mode, "tiles": len(p.tiles), "unreachable": unreachable,
             "moves": len(p.moves), "colliding": None if a is None else len(a["colliding"]),
             "deepest_mm": None if a is None else 1000 * a["max_depth_m"],
-            "cost": p.cost["total"], "time_s": tot["time_s"], "energy_J": tot["energy_J"],
+            "cost": p.cost["total"], "time_s": tot.report.time_s, "energy_J": tot.report.energy_J,
             "t_plan": t_plan, "t_motion": t_motion, "t_export": t_export,
         })
     return rows

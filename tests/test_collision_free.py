@@ -109,7 +109,7 @@ def test_exported_motions_never_enter_an_obstacle(robot, which):
             again = motion_from_doc(doc, robot, mode=mode)
             b = audit_motion(again, ws.free, robot.cell_size_m, ws.origin, step_m=5e-4)
             assert not b["colliding"]
-            assert again.totals()["time_s"] == pytest.approx(m.totals()["time_s"])
+            assert again.totals().report.time_s == pytest.approx(m.totals().report.time_s)
 
 
 def test_primitive_sweeps_hold_every_wedge_the_body_enters(robot):

@@ -139,30 +139,30 @@ def test_segments_start_and_end_at_rest_at_their_waypoints(robot, mode, closed):
     (tour,) = motion.tours
     q = mo.tile_poses(p.tiles, robot)
     n = len(p.tiles)
-    moves = [r for r in tour.records if r["part"] == 0]  # routed moves have several parts
+    moves = [r for r in tour.records if r.part == 0]  # routed moves have several parts
     assert len(moves) == (n if closed else n - 1)
     assert tour.n_segments == len(moves) + sum(len(v) for v in motion.vias.values())
     stops = list(p.order) + ([p.order[0]] if closed else [])
-    assert [(r["from"], r["to"]) for r in moves] == list(zip(stops[:-1], stops[1:], strict=True))
+    assert [(r.src, r.dst) for r in moves] == list(zip(stops[:-1], stops[1:], strict=True))
     traj = tour.trajectory
     for seg, rec in zip(traj.segments, tour.records, strict=True):
         ends = traj.evaluate([seg.t_start, seg.t_end])
         assert np.abs(ends.qd).max() < 1e-9 and np.abs(ends.qdd).max() < 1e-9
-        for k, tile, at_tile in ((0, rec["from"], rec["part"] == 0),
-                                 (1, rec["to"], rec["part"] == rec["parts"] - 1)):
+        for k, tile, at_tile in ((0, rec.src, rec.part == 0),
+                                 (1, rec.dst, rec.part == rec.parts - 1)):
             if at_tile:
                 want = q[tile].copy()
             else:  # a via pose of the planned move (part j ends at via j, starts at via j - 1)
-                via = np.asarray(motion.vias[(rec["from"], rec["to"])], dtype=float)
-                want = via[rec["part"] - 1 + k].copy()
+                via = np.asarray(motion.vias[(rec.src, rec.dst)], dtype=float)
+                want = via[rec.part - 1 + k].copy()
                 if want.shape[-1] != 6:  # anchor-only vias: the destination's shape
-                    want = np.r_[want, q[rec["to"]][2:]]
+                    want = np.r_[want, q[rec.dst][2:]]
             got = ends.q[k].copy()
             got[2] = wrap_angle(got[2] - want[2])
             want[2] = 0.0
             assert got == pytest.approx(want, abs=1e-9)
     if closed:
-        assert tour.records[-1]["to"] == tour.records[0]["from"]
+        assert tour.records[-1].dst == tour.records[0].src
 
 
 WALL = """\
@@ -185,12 +185,12 @@ def wall_case(robot, text):
 
 def test_blend_through_a_wall_falls_back_and_says_why(robot):
     (rec,) = wall_case(robot, WALL).tours[0].records
-    assert rec["mode"] == "sequential"
-    assert "swept footprint leaves free space" in rec["fallback_reason"]
-    assert "(3, 2," in rec["fallback_reason"]  # the wall cell
+    assert rec.mode == "sequential"
+    assert "swept footprint leaves free space" in rec.fallback_reason
+    assert "(3, 2," in rec.fallback_reason  # the wall cell
     (clear,) = wall_case(robot, WALL.replace("#", ".")).tours[0].records
-    assert clear["mode"] == "blended" and clear["fallback_reason"] is None
-    assert clear["duration_s"] < rec["duration_s"]
+    assert clear.mode == "blended" and clear.fallback_reason is None
+    assert clear.duration_s < rec.duration_s
 
 
 def test_blend_check_rejects_leaving_the_map(robot):
@@ -200,8 +200,8 @@ def test_blend_check_rejects_leaving_the_map(robot):
     q = np.array([pose_of(p0, robot), pose_of(p1, robot)])
     m = mo.build_motion(q, np.zeros(2, int), [(1, [0, 1])], robot, closed=False,
                         mode="blended", footprint=mo.Footprint.from_workspace(ws))
-    assert m.tours[0].records[0]["mode"] == "sequential"
-    hit = m.tours[0].records[0]["fallback_reason"]
+    assert m.tours[0].records[0].mode == "sequential"
+    hit = m.tours[0].records[0].fallback_reason
     assert ", 1," in hit or ", -1," in hit  # a wedge in the row above or below the map
 
 
@@ -269,7 +269,7 @@ def test_accepted_blends_never_overlap_obstacles(robot):
     (tour,) = motion.tours
     traj = tour.trajectory
     blended = [s for s in traj.segments if s.mode == "blended"]
-    rejected = [r["index"] for r in tour.records if r["fallback_reason"]]
+    rejected = [r.index for r in tour.records if r.fallback_reason]
     assert blended and rejected
     obs = blocked_triangles(ws, robot)
     for seg in blended:
@@ -285,7 +285,7 @@ def test_blend_without_a_map_falls_back_for_every_segment(robot, room_plan):
     del doc["trajectory"]["free_mask_hex"]
     m = md.motion_from_doc(doc, robot, mode="blended")
     recs = m.tours[0].records
-    assert all(r["mode"] == "sequential" and "free-space mask" in r["fallback_reason"]
+    assert all(r.mode == "sequential" and "free-space mask" in r.fallback_reason
                for r in recs)
 
 
@@ -307,8 +307,8 @@ def test_report_split_sums_to_the_total_and_doc_round_trips(robot, room_plan, mo
         t["segments_total"] if mode == "blended" else 0)
     # rebuilding from the document gives the same trajectory (blended uses the stored mask)
     again = md.motion_from_doc(doc, robot, mode=mode)
-    assert again.totals() == pytest.approx(motion.totals(), rel=1e-12)
-    assert [r["mode"] for r in again.tours[0].records] == [s["mode"] for s in t["segments"]]
+    assert again.totals().to_dict() == pytest.approx(motion.totals().to_dict(), rel=1e-12)
+    assert [r.mode for r in again.tours[0].records] == [s["mode"] for s in t["segments"]]
 
 
 def test_separate_regions_are_separate_trajectories(robot):
@@ -322,11 +322,11 @@ def test_separate_regions_are_separate_trajectories(robot):
     for tour in motion.tours:  # each starts at rest at t = 0 on its own first tile
         assert tour.trajectory.segments[0].t_start == 0.0
         assert tour.trajectory.q0 == pytest.approx(q[tour.tiles[0]])
-        assert tour.records[-1]["to"] == tour.tiles[0]
+        assert tour.records[-1].dst == tour.tiles[0]
     assert mo.export_names(motion, "rosbag") == ["trajectory_bag", "trajectory_region1_bag"]
     tot = motion.totals()
-    assert tot["time_s"] == pytest.approx(sum(t.report.time_s for t in motion.tours))
-    assert tot["energy_J"] == pytest.approx(sum(t.report.energy_J for t in motion.tours))
+    assert tot.report.time_s == pytest.approx(sum(t.report.time_s for t in motion.tours))
+    assert tot.report.energy_J == pytest.approx(sum(t.report.energy_J for t in motion.tours))
 
 
 def test_routed_moves_pass_their_via_points(robot, room_plan):
@@ -341,7 +341,7 @@ def test_routed_moves_pass_their_via_points(robot, room_plan):
     (tour,) = routed.tours
     assert tour.n_segments == before + 2
     recs = tour.records[:3]
-    assert [(r["from"], r["to"], r["part"], r["parts"]) for r in recs] == [
+    assert [(r.src, r.dst, r.part, r.parts) for r in recs] == [
         (a, b, 0, 3), (a, b, 1, 3), (a, b, 2, 3)]
     q = mo.tile_poses(room_plan.tiles, robot)
     traj = tour.trajectory
@@ -361,7 +361,7 @@ def test_single_tile_region_has_no_segments(robot):
     ws = Workspace(np.ones((1, 1, 4), dtype=bool), robot.cell_size_m, name="one")
     p = plan(ws, robot, PlanParams(tiling="backtrack"))
     m = mo.plan_motion(p, mode="blended")
-    assert m.tours[0].n_segments == 0 and m.totals()["energy_J"] == 0.0
+    assert m.tours[0].n_segments == 0 and m.totals().report.energy_J == 0.0
     assert len(m.samples(100.0)[0]) == 1
 
 

@@ -46,7 +46,7 @@ def test_every_priced_move_within_one_percent_of_its_trajectory(plans, robot):
             # a straight run driven without stopping joins the moves it passes through
             owner = {}
             for r in tour.records:
-                owner.setdefault((r["from"], r["to"]), set()).add(r["index"])
+                owner.setdefault((r.src, r.dst), set()).add(r.index)
             unit_of = {k: i for i, (ks, _, _) in enumerate(units) for k in ks}
             groups: dict[int, set[int]] = {}
             for segs in owner.values():
@@ -57,7 +57,7 @@ def test_every_priced_move_within_one_percent_of_its_trajectory(plans, robot):
             for segs in groups.values():
                 segs = sorted(segs)
                 priced = [u for u in units if u[0][0] in segs]
-                time_traj = sum(tour.records[k]["duration_s"] for k in segs)
+                time_traj = sum(tour.records[k].duration_s for k in segs)
                 energy_traj = float(tour.report.segment_motion_J[segs].sum())
                 assert sum(u[1] for u in priced) == pytest.approx(time_traj, rel=0.01)
                 assert sum(u[2] for u in priced) == pytest.approx(energy_traj, rel=0.01)
@@ -165,7 +165,7 @@ def test_solver_minimises_the_chosen_objective(robot):
         order = list(p.tours[0].result.order)
         on_time[o] = sum(cost[i, j] for i, j in zip(order, order[1:] + order[:1], strict=True))
     assert on_time["time"] <= on_time["cost-weight"] * (1 + 1e-9)
-    driven = plan_motion(out["time"]).totals()["time_s"]
+    driven = plan_motion(out["time"]).totals().report.time_s
     assert out["time"].tours[0].result.cost == pytest.approx(driven, rel=0.10)
     assert out["time"].cost.total > 0  # cost weight reported beside it
 

@@ -22,14 +22,14 @@ def trajectory_metrics(plan, mode: str = "sequential",
         return None
     tot = plan_motion(plan, mode=mode, speed=speed).totals()
     return {
-        "energy_J": tot["energy_J"],
-        "energy_translation_J": tot["translation_J"],
-        "energy_transformation_J": tot["transformation_J"],
-        "energy_orientation_J": tot["orientation_J"],
-        "time_s": tot["time_s"],
+        "energy_J": tot.report.energy_J,
+        "energy_translation_J": tot.report.translation_J,
+        "energy_transformation_J": tot.report.transformation_J,
+        "energy_orientation_J": tot.report.orientation_J,
+        "time_s": tot.report.time_s,
         # energy without idle: what the plans differ by (idle is idle power x time)
-        "motion_energy_J": tot["motion_energy_J"],
-        "idle_J": tot["idle_J"],
+        "motion_energy_J": tot.motion_energy_J,
+        "idle_J": tot.report.idle_J,
     }
 
 

@@ -85,7 +85,7 @@ def mission_doc(doc: dict, motion, ros, frame=None) -> dict:
         traj = tour.trajectory
         by_move: dict[tuple[int, int], list] = {}
         for rec, seg in zip(tour.records, traj.segments, strict=True):
-            by_move.setdefault((rec["from"], rec["to"]), []).append((rec, seg))
+            by_move.setdefault((rec.src, rec.dst), []).append((rec, seg))
         stops = list(tour.tiles) + ([tour.tiles[0]] if tour.closed else [])
         steps = []
         for k, tile in enumerate(stops):

@@ -170,8 +170,8 @@ def trajectory_section(motion: Motion, cost: dict | None = None, *,
                        free: np.ndarray | None = None, files: list[str] | None = None,
                        rate_hz: float | None = None) -> dict:
     """The ``trajectory`` object of plan.json (fields in the README)."""
-    tot = motion.totals()
-    segs = [dict(r, region=t.region) for t in motion.tours for r in t.records]
+    tot = motion.totals().to_dict()
+    segs = [r.to_dict(region=t.region) for t in motion.tours for r in t.records]
     out = {
         "mode": motion.mode,
         "speed": motion.speed,

@@ -82,7 +82,7 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
                                                files=export_files, rate_hz=export_rate_hz)
     from htetran_opt.files.move_records import move_records, unreachable_records
 
-    doc["moves"] = move_records(plan)
+    doc["moves"] = [r.to_dict() for r in move_records(plan)]
     doc["unreachable_tiles"] = unreachable_records(plan)
     if "trajectory" in doc:
         doc["trajectory"]["moves"] = doc["moves"]

@@ -83,14 +83,15 @@ def route_paths(plan, motion=None, rate_hz: float = 20.0) -> list[list[np.ndarra
             # one polyline per move: the samples of its segments, ends included
             ends = {}
             for rec, seg in zip(tm.records, tm.trajectory.segments, strict=True):
-                key = (rec["from"], rec["to"])
+                key = (rec.src, rec.dst)
                 t0, t1 = ends.get(key, (seg.t_start, seg.t_start + seg.duration))
                 ends[key] = (min(t0, seg.t_start), max(t1, seg.t_start + seg.duration))
             polys = []
             for a, b in zip(stops[:-1], stops[1:], strict=True):
                 t0, t1 = ends.get((a, b), (0.0, 0.0))
-                m = (s.t > t0) & (s.t < t1)
-                polys.append(np.vstack([tiles.xy[a], s.q[m, :2], tiles.xy[b]]))
+                # the samples strictly inside (t0, t1): s.t is sorted, so a slice, not a mask
+                lo, hi = np.searchsorted(s.t, t0, "right"), np.searchsorted(s.t, t1, "left")
+                polys.append(np.vstack([tiles.xy[a], s.q[lo:max(lo, hi), :2], tiles.xy[b]]))
             out.append(polys)
             continue
         paths = {(m.src, m.dst): m.path for m in getattr(tour, "moves", ()) or ()}

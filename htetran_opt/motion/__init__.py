@@ -5,7 +5,8 @@ Modules: ``kinematics`` (robot -> limits, power model, poses, per-segment loads)
 a move, blocked-wedge checks, clearance), ``primitives`` (the configuration lattice's motion
 primitives and their tabled sweeps), ``moves`` (collision-free moves between placements:
 direct motions, lattice search, pricing), ``audit`` (the independent whole-body collision
-check of timed trajectories), ``assemble`` (the trajectories of a plan and their report).
+check of timed trajectories), ``assemble`` (the trajectories of a plan, their
+segment records and report).
 May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``; plan.json is
 read and written in :mod:`htetran_opt.files`.
 """
@@ -14,6 +15,8 @@ from htetran_opt.motion.assemble import (
     ENERGY_RATE_HZ,
     MODES,
     Motion,
+    MotionTotals,
+    SegmentRecord,
     TourMotion,
     build_motion,
     export_names,
@@ -40,7 +43,8 @@ from htetran_opt.motion.kinematics import (
 )
 
 __all__ = [
-    "CONTACT_TOL_M", "ENERGY_RATE_HZ", "MODES", "Footprint", "Hit", "Motion", "TourMotion",
+    "CONTACT_TOL_M", "ENERGY_RATE_HZ", "MODES", "Footprint", "Hit", "Motion", "MotionTotals",
+    "SegmentRecord", "TourMotion",
     "blend_hits", "block_vertices", "build_motion", "export_names", "heading_levers",
     "hinge_swings", "max_point_acceleration", "plan_motion", "plan_vias", "poses",
     "robot_limits", "robot_power_model", "segment_loads", "tile_poses", "wedge_vertices",

@@ -17,7 +17,9 @@ anchor's path never leaves free space).
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import get_type_hints
 
 import numpy as np
 
@@ -33,6 +35,69 @@ MODES = tj.MODES  # declared once, by the trajectories package
 ENERGY_RATE_HZ = 100.0
 
 
+@dataclass(frozen=True)
+class SegmentRecord:
+    """One segment of a region tour's trajectory: which move it belongs to and how it went.
+
+    ``src``, ``dst``: the tiles of its move; ``part`` of ``parts``: its place in that move (a
+    move routed through via poses has several segments); ``mode``: as planned ("blended" or
+    "sequential"); ``fallback_reason``: why a segment asked to blend was planned sequentially
+    (None otherwise); times [s] and its energy [J] from the tour's report.
+    """
+
+    index: int
+    src: int
+    dst: int
+    part: int
+    parts: int
+    mode: str
+    fallback_reason: str | None
+    t_start_s: float
+    duration_s: float
+    min_duration_s: float
+    energy_J: float
+
+    def to_dict(self, region: int | None = None) -> dict:
+        """plan.json's ``trajectory.segments[]`` entry (``region`` appended when given)."""
+        out = {"index": self.index, "from": self.src, "to": self.dst, "part": self.part,
+               "parts": self.parts, "mode": self.mode, "fallback_reason": self.fallback_reason,
+               "t_start_s": self.t_start_s, "duration_s": self.duration_s,
+               "min_duration_s": self.min_duration_s, "energy_J": self.energy_J}
+        if region is not None:
+            out["region"] = region
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class MotionTotals:
+    """The plan-level report: ``report`` is the tours' energy reports summed (every total;
+    the per-segment arrays one after the other, in tour order) and ``motion_energy_J`` the
+    tours' energies without idle summed (what moving costs beyond standing still: the energy
+    objective; ``report.motion_J`` up to rounding)."""
+
+    report: tj.EnergyReport
+    motion_energy_J: float
+
+    @classmethod
+    def of(cls, reports: Sequence[tj.EnergyReport]) -> MotionTotals:
+        summed = {}
+        for name, kind in get_type_hints(tj.EnergyReport).items():
+            values = [getattr(r, name) for r in reports]
+            if kind is np.ndarray:
+                summed[name] = np.concatenate(values) if values else np.zeros(0)
+            else:
+                summed[name] = float(sum(values))
+        return cls(tj.EnergyReport(**summed), float(sum(r.motion_J for r in reports)))
+
+    def to_dict(self) -> dict[str, float]:
+        """The totals as plan.json's ``trajectory`` object holds them: the report's totals in
+        its field order, then ``motion_energy_J``."""
+        out = {name: getattr(self.report, name)
+               for name, kind in get_type_hints(tj.EnergyReport).items() if kind is float}
+        out["motion_energy_J"] = self.motion_energy_J
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class TourMotion:
     """The trajectory of one region tour and what went into it."""
@@ -43,7 +108,7 @@ class TourMotion:
     trajectory: tj.Trajectory
     loads: tuple[tj.Loads, ...]  # one per segment
     report: tj.EnergyReport
-    records: tuple[dict, ...]  # one per segment (see README, plan.json trajectory.segments)
+    records: tuple[SegmentRecord, ...]  # one per segment (plan.json trajectory.segments)
 
     @property
     def n_segments(self) -> int:
@@ -64,13 +129,8 @@ class Motion:
     timings_s: dict = field(default_factory=dict)
     vias: dict = field(default_factory=dict, repr=False)  # (from, to) -> (k, 2) points [m]
 
-    def totals(self) -> dict[str, float]:
-        keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
-                "idle_J", "rolling_J", "inertial_J", "copper_J", "hold_J", "drive_J", "servo_J")
-        out = {k: float(sum(getattr(t.report, k) for t in self.tours)) for k in keys}
-        # energy without idle: what moving costs beyond standing still (the energy objective)
-        out["motion_energy_J"] = float(sum(t.report.motion_J for t in self.tours))
-        return out
+    def totals(self) -> MotionTotals:
+        return MotionTotals.of([t.report for t in self.tours])
 
     def samples(self, rate_hz: float = 100.0) -> list[tj.Samples]:
         return [t.trajectory.sample(rate_hz) for t in self.tours]
@@ -172,19 +232,12 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
         report = tj.energy(traj, list(loads), power, rate_hz=energy_rate_hz)
         timings["energy"] += time.perf_counter() - t0
         records = tuple(
-            {
-                "index": seg.index,
-                "from": parts[seg.index][0],
-                "to": parts[seg.index][1],
-                "part": parts[seg.index][2],
-                "parts": parts[seg.index][3],
-                "mode": seg.mode,
-                "fallback_reason": reasons.get(seg.index) if seg.mode != mode else None,
-                "t_start_s": seg.t_start,
-                "duration_s": seg.duration,
-                "min_duration_s": seg.min_duration,
-                "energy_J": float(report.segment_energy_J[seg.index]),
-            }
+            SegmentRecord(
+                seg.index, *parts[seg.index], mode=seg.mode,
+                fallback_reason=reasons.get(seg.index) if seg.mode != mode else None,
+                t_start_s=seg.t_start, duration_s=seg.duration,
+                min_duration_s=seg.min_duration,
+                energy_J=float(report.segment_energy_J[seg.index]))
             for seg in traj.segments
         )
         out.append(TourMotion(int(region), tuple(order), closed and len(order) > 1, traj, loads,

@@ -143,7 +143,7 @@ def audit_motion(motion, free: np.ndarray, cell_m: float, origin, *, step_m: flo
     for tour in motion.tours:
         res = audit_trajectory(tour.trajectory, free, cell_m, origin, step_m=step_m)
         for rec, a in zip(tour.records, res, strict=True):
-            key = (tour.region, rec["from"], rec["to"])
+            key = (tour.region, rec.src, rec.dst)
             moves[key] = max(moves.get(key, 0.0), a.depth_m)
     colliding = {k: v for k, v in moves.items() if v > tol_m - step_m}
     return {"moves": len(moves), "colliding": colliding,
