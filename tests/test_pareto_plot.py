@@ -5,6 +5,7 @@ import math
 import pytest
 from PIL import Image
 
+from htetran_opt.bench.records import BenchRow
 from htetran_opt.bench.report import MARKERS, overlap_offsets, pareto_png
 
 
@@ -20,9 +21,8 @@ def test_coinciding_points_are_set_apart_and_others_stay():
 
 
 def test_pareto_png_draws_overlapping_solvers(tmp_path):
-    rows = [{"status": "ok", "map": "m", "solver": s, "time_s": 100.0, "energy_J": 500.0}
+    rows = [BenchRow(status="ok", map="m", solver=s, time_s=100.0, energy_J=500.0)
             for s in ("exact", "ortools", "lkh")]
-    rows.append({"status": "ok", "map": "m", "solver": "zigzag", "time_s": 140.0,
-                 "energy_J": 700.0})
+    rows.append(BenchRow(status="ok", map="m", solver="zigzag", time_s=140.0, energy_J=700.0))
     pareto_png(rows, tmp_path / "p.png", dpi=60)
     assert Image.open(tmp_path / "p.png").size[0] > 100

@@ -4,6 +4,7 @@ import re
 
 import pytest
 
+from htetran_opt.bench.records import BenchRow
 from htetran_opt.bench.replication import replication_markdown
 from htetran_opt.bench.suites import builtin_suite
 from htetran_opt.model.paper_tables import TABLE3, TABLE4
@@ -11,10 +12,10 @@ from htetran_opt.model.robot import load_robot
 
 
 def _row(map_name, solver, seed, cost, dist, energy, time_s, n=56):
-    return {"status": "ok", "map": map_name, "solver": solver, "seed": seed, "cost": cost,
-            "path_length_m": dist, "compute_time_s": 0.1, "energy_J": energy,
-            "energy_translation_J": energy / 2, "energy_transformation_J": energy / 4,
-            "energy_orientation_J": energy / 4, "time_s": time_s, "n": n}
+    return BenchRow(status="ok", map=map_name, solver=solver, seed=seed, cost=cost,
+                    path_length_m=dist, compute_time_s=0.1, energy_J=energy,
+                    energy_translation_J=energy / 2, energy_transformation_J=energy / 4,
+                    energy_orientation_J=energy / 4, time_s=time_s, n=n)
 
 
 def test_report_sets_ours_beside_the_paper_with_ratios_to_aco():
@@ -22,7 +23,7 @@ def test_report_sets_ours_beside_the_paper_with_ratios_to_aco():
             _row("scenario1", "aco", 1, 110.0, 22.0, 660.0, 160.0),
             _row("scenario1", "zigzag", 0, 150.0, 30.0, 900.0, 240.0),
             _row("scenario1", "exact", 0, 95.0, 19.0, 580.0, 140.0, n=55),
-            {"status": "failed", "map": "scenario1", "solver": "spiral", "cost": ""},
+            BenchRow(status="failed", map="scenario1", solver="spiral"),
             _row("scenario2", "aco", 0, 80.0, 15.0, 500.0, 120.0, n=46)]
     md = replication_markdown(rows, tiles_of={"scenario1": 56, "scenario2": 46})
     # the paper's printed numbers, all of Table 4's

@@ -6,9 +6,11 @@
 
 Modules: :mod:`.suites` and :mod:`.suite_file` (what to run; a run's configuration is a
 :class:`~htetran_opt.planning.params.PlanParams`), :mod:`.runner` (the tasks and the driver),
-:mod:`.records` (what the tasks return), :mod:`.metrics` (energy, time, distance, tiling id),
-:mod:`.gaps` (optima and bounds), :mod:`.executors` (in-process, process pool, Ray),
-:mod:`.pareto` (flags, aggregates), :mod:`.report` (CSV, Markdown, plots).
+:mod:`.records` (what the tasks return, the typed CSV rows and per-solver summaries),
+:mod:`.metrics` (energy, time, distance, tiling id), :mod:`.gaps` (optima and bounds),
+:mod:`.executors` (in-process, process pool, Ray), :mod:`.pareto` (flags, aggregates),
+:mod:`.report` (CSV, Markdown, plots), :mod:`.replication` (REPLICATION.md, the paper's
+tables beside ours) and :mod:`.measure` (what the scripts under ``benchmarks/`` share).
 """
 
 from __future__ import annotations
@@ -17,18 +19,20 @@ import datetime as _dt
 import os
 import platform
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from htetran_opt.bench.executors import make_executor
 from htetran_opt.bench.pareto import flag_rows
+from htetran_opt.bench.records import COLUMNS, BenchRow
 from htetran_opt.bench.report import csv_text, markdown, pareto_png, plan_png_name
-from htetran_opt.bench.runner import COLUMNS, TIMING_COLUMNS, run_suite
+from htetran_opt.bench.runner import TIMING_COLUMNS, run_suite
 from htetran_opt.bench.suite_file import resolve_suite
 from htetran_opt.bench.suites import Suite, SuiteError
 from htetran_opt.files.outdir import ensure_dir, write_all
 
-__all__ = ["COLUMNS", "TIMING_COLUMNS", "Suite", "SuiteError", "machine_line", "resolve_suite",
-           "run_bench"]
+__all__ = ["COLUMNS", "TIMING_COLUMNS", "BenchRow", "Suite", "SuiteError", "machine_line",
+           "resolve_suite", "run_bench"]
 
 
 def machine_line() -> str:
@@ -46,12 +50,12 @@ def machine_line() -> str:
 
 def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", jobs: int = 1,
               ray_address: str | None = None, plots: bool = True, plan_dpi: int = 80,
-              progress: bool = True, command: str | None = None) -> list[dict]:
+              progress: bool = True, command: str | None = None) -> list[BenchRow]:
     """Run ``suite`` and write pareto.csv, pareto.md, pareto.png and plans/*.png into
     ``out_dir`` (all at once at the end, through
     ``outdir.write_all``: earlier results of the same names, the plans/ folder included, are
     replaced only if everything was written).
-    Returns the rows (one per run, :data:`COLUMNS`)."""
+    Returns the rows (one :class:`BenchRow` per run, the columns :data:`COLUMNS`)."""
     out = ensure_dir(out_dir)
     ex = make_executor(executor, jobs, ray_address)
     started = _dt.datetime.now(_dt.UTC)
@@ -61,10 +65,8 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
         workers = ex.jobs
     finally:
         ex.close()
-    flag_rows(rows)
-    for row in rows:
-        if row["run"] in pngs:
-            row["plan_png"] = plan_png_name(row)
+    rows = [replace(row, plan_png=plan_png_name(row)) if row.run in pngs else row
+            for row in flag_rows(rows)]
     header = [
         f"Suite `{suite.name}` ({suite.source}); {len(suite.runs)} runs: "
         f"{len(suite.maps)} map(s) × {len(suite.solvers)} solver(s) × {len(suite.seeds)} "
@@ -88,7 +90,7 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
     writers = {name: (lambda p, data=data: p.write_bytes(data)) for name, data in files.items()}
     if plots:
         writers["pareto.png"] = lambda p: pareto_png(rows, p)
-        plan_rows = [row for row in rows if row["run"] in pngs]
+        plan_rows = [row for row in rows if row.run in pngs]
         if plan_rows:
             writers["plans"] = lambda p: _write_plans(p, plan_rows, pngs)
     write_all(out, writers)
@@ -96,15 +98,15 @@ def run_bench(suite: Suite, out_dir: str | Path, *, executor: str = "local", job
 
 
 def _write_plans(folder: Path, rows, pngs) -> None:
-    """The plan images, at ``plans/<map>__<solver>.png`` (``row["plan_png"]``)."""
+    """The plan images, at ``plans/<map>__<solver>.png`` (``row.plan_png``)."""
     for row in rows:
-        p = folder.parent / row["plan_png"]
+        p = folder.parent / row.plan_png
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_bytes(pngs[row["run"]])
+        p.write_bytes(pngs[row.run])
 
 
-def summary_lines(rows: Sequence[dict]) -> list[str]:
-    failed = [r for r in rows if r.get("status") != "ok"]
+def summary_lines(rows: Sequence[BenchRow]) -> list[str]:
+    failed = [r for r in rows if not r.ok]
     lines = [f"{len(rows) - len(failed)} of {len(rows)} runs ok"]
     if failed:
         lines[0] += f", {len(failed)} failed (errors in pareto.csv and pareto.md)"

@@ -5,9 +5,10 @@ the instance's bound from :mod:`solvers.bounds`."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
-from htetran_opt.bench.records import Bound
+from htetran_opt.bench.records import BenchRow, Bound
 from solvers.tsplib import read_tour
 
 
@@ -52,19 +53,19 @@ def tsplib_reference(path: Path, problem) -> tuple[float, str] | None:
     return None
 
 
-def fill_gap(row: dict, solver_lb: dict, map_bound: Bound | None, reference) -> None:
-    """Set ``lower_bound``, ``bound_source`` and ``gap`` of an ok row.
+def fill_gap(row: BenchRow, solver_lb: dict, map_bound: Bound | None,
+             reference) -> BenchRow:
+    """``row`` with ``lower_bound``, ``bound_source`` and ``gap`` set (when it is ok).
 
     TSPLIB with a known optimum: gap to it. Otherwise per region the larger of the solver's
     own proven bound and the instance's bound from ``solvers.bounds``; ``bound_source`` says
     which gave the total (``solver``, the bound method such as ``lp``, or both joined by
     ``+`` when regions differ).
     """
-    if row.get("status") != "ok":
-        return
+    if not row.ok:
+        return row
     if reference is not None:
-        value, source = reference
-        row["lower_bound"], row["bound_source"] = value, source
+        lb, source = reference
     else:
         mb = map_bound.regions if map_bound is not None and map_bound.ok else None
         method = map_bound.method if map_bound is not None else "bound"
@@ -83,9 +84,8 @@ def fill_gap(row: dict, solver_lb: dict, map_bound: Bound | None, reference) -> 
             if value > 0 or len(solver_lb) == 1:
                 sources.add(src)
         if total is None:
-            row["lower_bound"], row["bound_source"] = None, None
-            row["gap"] = None
-            return
-        row["lower_bound"], row["bound_source"] = total, "+".join(sorted(sources)) or "solver"
-    lb, cost = row["lower_bound"], row["tour_cost"]
-    row["gap"] = max(0.0, (cost - lb) / lb) if lb and lb > 0 else (0.0 if cost <= 0 else None)
+            return replace(row, lower_bound=None, bound_source=None, gap=None)
+        lb, source = total, "+".join(sorted(sources)) or "solver"
+    cost = row.tour_cost
+    gap = max(0.0, (cost - lb) / lb) if lb and lb > 0 else (0.0 if cost <= 0 else None)
+    return replace(row, lower_bound=lb, bound_source=source, gap=gap)

@@ -11,9 +11,9 @@ ours, and the report ends with every deviation we know of and its cause, with ou
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
+from htetran_opt.bench.records import BenchRow, number
 from htetran_opt.model.paper_tables import SWEEP_THRESHOLD_CELLS, TABLE3, TABLE4
 
 #: The paper's methods and the solvers that play them here (RL: the network as the paper
@@ -27,23 +27,15 @@ _COLS = ("path_length_m", "cost", "compute_time_s", "energy_J", "energy_translat
          "cost_transformation", "cost_orientation")
 
 
-def _num(v) -> float | None:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
-
-
-def means(rows: Sequence[dict]) -> dict[tuple[str, str], dict[str, float]]:
+def means(rows: Sequence[BenchRow]) -> dict[tuple[str, str], dict[str, float]]:
     """(map, solver) -> mean of each column over the successful runs (and ``runs``)."""
     acc: dict[tuple[str, str], dict[str, list[float]]] = {}
     for r in rows:
-        if r.get("status") != "ok":
+        if not r.ok:
             continue
-        rec = acc.setdefault((r["map"], r["solver"]), {c: [] for c in _COLS})
+        rec = acc.setdefault((r.map, r.solver), {c: [] for c in _COLS})
         for c in _COLS:
-            x = _num(r.get(c))
+            x = number(getattr(r, c))
             if x is not None:
                 rec[c].append(x)
     out = {}
@@ -69,27 +61,38 @@ def _solvers(m: dict, map_name: str) -> list[str]:
     return [s for (mp, s) in m if mp == map_name]
 
 
-def _table3(m, map_name) -> list[str]:
-    lines = [f"### Table 3 — simulation: paper vs `{map_name}`", "",
-             "| approach (paper) | solver here | 2-D distance (m) paper | here | "
-             "cost weight paper (Nm) | here (kg·m) | running time (s) paper | here |",
-             "|---|---|---|---|---|---|---|---|"]
-    ours_done = set()
+def _beside_paper(m, map_name, head: list[str], cells: Callable[[str, dict], list[str]], *,
+                  mark_missing: bool = True) -> list[str]:
+    """A paper-vs-here table: ``head`` (title, header rows), then a row per paper method with
+    the solver that plays it here, then the solvers the paper does not have (paper cells from
+    an empty record, so "—"); ``cells(paper method or "", our means)`` gives a row's cells
+    after the two name columns."""
+    lines = list(head)
+    played = {solver for _, solver in METHODS}
     for paper, solver in METHODS:
-        p = TABLE3.get(paper, {})
-        o = m.get((map_name, solver))
-        ours_done.add(solver)
-        lines.append(f"| {paper} | {solver}{'' if o else ' (not run)'} | "
-                     f"{_f(p.get('distance_m'))} | {_f(o and o.get('path_length_m'))} | "
-                     f"{_f(p.get('cost'))} | {_f(o and o.get('cost'))} | "
-                     f"{_f(p.get('running_time_s'))} | {_f(o and o.get('compute_time_s'), 3)} |")
+        o = m.get((map_name, solver)) or {}
+        name = solver + ("" if o or not mark_missing else " (not run)")
+        lines.append(f"| {paper} | {name} | " + " | ".join(cells(paper, o)) + " |")
     for solver in _solvers(m, map_name):
-        if solver not in ours_done:
-            o = m[(map_name, solver)]
-            lines.append(f"| — | {solver} | — | {_f(o.get('path_length_m'))} | — | "
-                         f"{_f(o.get('cost'))} | — | {_f(o.get('compute_time_s'), 3)} |")
+        if solver not in played:
+            lines.append(f"| — | {solver} | " + " | ".join(cells("", m[(map_name, solver)]))
+                         + " |")
     lines.append("")
     return lines
+
+
+def _table3(m, map_name) -> list[str]:
+    head = [f"### Table 3 — simulation: paper vs `{map_name}`", "",
+            "| approach (paper) | solver here | 2-D distance (m) paper | here | "
+            "cost weight paper (Nm) | here (kg·m) | running time (s) paper | here |",
+            "|---|---|---|---|---|---|---|---|"]
+
+    def cells(paper: str, o: dict) -> list[str]:
+        p = TABLE3.get(paper, {})
+        return [_f(p.get("distance_m")), _f(o.get("path_length_m")), _f(p.get("cost")),
+                _f(o.get("cost")), _f(p.get("running_time_s")), _f(o.get("compute_time_s"), 3)]
+
+    return _beside_paper(m, map_name, head, cells)
 
 
 def _table4(m, map_name) -> list[str]:
@@ -97,27 +100,18 @@ def _table4(m, map_name) -> list[str]:
             ("translation_J", "energy_translation_J", 2),
             ("transformation_J", "energy_transformation_J", 2),
             ("orientation_J", "energy_orientation_J", 2), ("time_s", "time_s", 0))
-    lines = [f"### Table 4 — testbed: paper vs `{map_name}` (the testbed room)", "",
-             "Each cell: paper / here. Cost weight in the paper's Nm / our kg·m; energy and its "
-             "split in J; travel time in s.", "",
-             "| method (paper) | solver here | cost weight | energy | translation | "
-             "transformation | orientation | travel time |",
-             "|---|---|---|---|---|---|---|---|"]
-    done = set()
-    for paper, solver in METHODS:
+    head = [f"### Table 4 — testbed: paper vs `{map_name}` (the testbed room)", "",
+            "Each cell: paper / here. Cost weight in the paper's Nm / our kg·m; energy and its "
+            "split in J; travel time in s.", "",
+            "| method (paper) | solver here | cost weight | energy | translation | "
+            "transformation | orientation | travel time |",
+            "|---|---|---|---|---|---|---|---|"]
+
+    def cells(paper: str, o: dict) -> list[str]:
         p = TABLE4.get(paper, {})
-        o = m.get((map_name, solver)) or {}
-        done.add(solver)
-        cells = [f"{_f(p.get(pk), d)} / {_f(o.get(ok), d)}" for pk, ok, d in keys]
-        lines.append(f"| {paper} | {solver}{'' if o else ' (not run)'} | " + " | ".join(cells)
-                     + " |")
-    for solver in _solvers(m, map_name):
-        if solver not in done:
-            o = m[(map_name, solver)]
-            cells = [f"— / {_f(o.get(ok), d)}" for _, ok, d in keys]
-            lines.append(f"| — | {solver} | " + " | ".join(cells) + " |")
-    lines.append("")
-    return lines
+        return [f"{_f(p.get(pk), d)} / {_f(o.get(ok), d)}" for pk, ok, d in keys]
+
+    return _beside_paper(m, map_name, head, cells)
 
 
 def _ratios(m, map_name) -> list[str]:
@@ -125,26 +119,16 @@ def _ratios(m, map_name) -> list[str]:
     cols = (("2-D distance", "distance_m", "path_length_m", TABLE3),
             ("cost weight", "cost", "cost", TABLE4), ("energy", "energy_J", "energy_J", TABLE4),
             ("travel time", "time_s", "time_s", TABLE4))
-    lines = [f"### Ratios to ACO (`{map_name}`) — the quantity that can transfer", "",
-             "Each cell: paper / here (method ÷ ACO; below 1 is better than ACO).", "",
-             "| method (paper) | solver here | " + " | ".join(c[0] for c in cols) + " |",
-             "|---|---|" + "---|" * len(cols)]
-    for paper, solver in METHODS:
-        o = m.get((map_name, solver), {})
-        cells = []
-        for _, pk, ok, table in cols:
-            p = table.get(paper, {}).get(pk)
-            pa = table.get("ACO", {}).get(pk)
-            cells.append(f"{_ratio(p, pa)} / {_ratio(o.get(ok), aco.get(ok))}")
-        lines.append(f"| {paper} | {solver} | " + " | ".join(cells) + " |")
-    for solver in _solvers(m, map_name):
-        if solver in {s for _, s in METHODS}:
-            continue
-        o = m[(map_name, solver)]
-        cells = [f"— / {_ratio(o.get(ok), aco.get(ok))}" for _, _, ok, _ in cols]
-        lines.append(f"| — | {solver} | " + " | ".join(cells) + " |")
-    lines.append("")
-    return lines
+    head = [f"### Ratios to ACO (`{map_name}`) — the quantity that can transfer", "",
+            "Each cell: paper / here (method ÷ ACO; below 1 is better than ACO).", "",
+            "| method (paper) | solver here | " + " | ".join(c[0] for c in cols) + " |",
+            "|---|---|" + "---|" * len(cols)]
+
+    def cells(paper: str, o: dict) -> list[str]:
+        return [f"{_ratio(table.get(paper, {}).get(pk), table.get('ACO', {}).get(pk))} / "
+                f"{_ratio(o.get(ok), aco.get(ok))}" for _, pk, ok, table in cols]
+
+    return _beside_paper(m, map_name, head, cells, mark_missing=False)
 
 
 def _ours_only(m, map_name) -> list[str]:
@@ -269,7 +253,7 @@ def _deviations(m, rows, tiles_of) -> list[str]:
     return out
 
 
-def replication_markdown(rows: Sequence[dict], *, header: Sequence[str] = (),
+def replication_markdown(rows: Sequence[BenchRow], *, header: Sequence[str] = (),
                          tiles_of: dict[str, float] | None = None) -> str:
     """The report (see the module docstring); ``tiles_of``: map -> tiles of its tiling."""
     m = means(rows)

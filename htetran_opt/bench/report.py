@@ -9,8 +9,9 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from htetran_opt.bench.pareto import _num, aggregate, pareto_mask
-from htetran_opt.bench.runner import COLUMNS, safe_name
+from htetran_opt.bench.pareto import aggregate, pareto_mask
+from htetran_opt.bench.records import COLUMNS, BenchRow, Summary, number
+from htetran_opt.bench.runner import safe_name
 
 MAP_KEYS = ("path_length_m", "cost", "cost_translation", "cost_transformation",
             "cost_orientation", "compute_time_s", "gap", "energy_J", "energy_translation_J",
@@ -32,18 +33,19 @@ def _cell(value) -> str:
     return str(value)
 
 
-def csv_text(rows: list[dict]) -> str:
+def csv_text(rows: Sequence[BenchRow]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(COLUMNS)
     for row in rows:
-        w.writerow([_cell(row.get(k)) for k in COLUMNS])
+        w.writerow([_cell(v) for v in row.as_row().values()])
     return buf.getvalue()
 
 
-def read_csv(path: str | Path) -> list[dict]:
+def read_csv(path: str | Path) -> list[BenchRow]:
+    """The rows of a pareto.csv (``BenchRow.from_csv``; a bad cell names the file)."""
     with open(path, newline="") as fh:
-        return list(csv.DictReader(fh))
+        return [BenchRow.from_csv(r, str(path)) for r in csv.DictReader(fh)]
 
 
 # --------------------------------------------------------------------------- Markdown
@@ -70,53 +72,52 @@ def _fmt_time(ms) -> str:
     return text
 
 
-def _pareto_cell(rec, key="pareto") -> str:
-    if not rec["ok"]:
+def _pareto_cell(rec: Summary) -> str:
+    if not rec.ok:
         return "failed"
-    return f"{rec[key]}/{rec['ok']}"
+    return f"{rec.pareto}/{rec.ok}"
 
 
-def _status(rec) -> str:
-    return "" if rec["ok"] == rec["runs"] else f" ({rec['runs'] - rec['ok']} failed)"
+def _status(rec: Summary) -> str:
+    return "" if rec.ok == rec.runs else f" ({rec.runs - rec.ok} failed)"
 
 
-def markdown(rows: list[dict], *, title: str, header: Sequence[str] = ()) -> str:
+def markdown(rows: Sequence[BenchRow], *, title: str, header: Sequence[str] = ()) -> str:
     """pareto.md: per map, a Table 3-like and a Table 4-like table, then failed runs."""
     lines = [f"# {title}", ""]
     lines += list(header)
-    seeds = sorted({int(r["seed"]) for r in rows})
+    seeds = sorted({int(r.seed) for r in rows})
     lines += [f"Values are mean ± sample standard deviation over {len(seeds)} seed(s) "
               f"({', '.join(map(str, seeds))}) of the successful runs (no ± when the spread "
               "rounds to zero). \"Pareto k/m\": the run was Pareto-optimal on its map and seed "
               "in k of its m successful seeds.", ""]
-    maps = list(dict.fromkeys(r["map"] for r in rows))
-    is_tsp = {r["map"]: r.get("tiling") in (None, "") for r in rows}
+    maps = list(dict.fromkeys(r.map for r in rows))
+    is_tsp = {r.map: r.tiling in (None, "") for r in rows}
     tsp_maps = [m for m in maps if is_tsp[m]]
     map_maps = [m for m in maps if not is_tsp[m]]
     if map_maps:
-        recs = aggregate([r for r in rows if r["map"] in map_maps], MAP_KEYS)
-        has_energy = any(_num(r.get("energy_J")) is not None for r in rows
-                         if r["map"] in map_maps)
+        recs = aggregate([r for r in rows if r.map in map_maps], MAP_KEYS)
+        has_energy = any(number(r.energy_J) is not None for r in rows if r.map in map_maps)
         lines += _map_notes(rows, map_maps, has_energy)
         for m in map_maps:
-            ns = sorted({int(r["n"]) for r in rows if r["map"] == m and _num(r.get("n"))})
-            lines += _map_tables(m, [r for r in recs if r["map"] == m], has_energy, ns)
+            ns = sorted({int(r.n) for r in rows if r.map == m and number(r.n)})
+            lines += _map_tables(m, [r for r in recs if r.map == m], has_energy, ns)
     if tsp_maps:
-        recs = aggregate([r for r in rows if r["map"] in tsp_maps], TSP_KEYS)
+        recs = aggregate([r for r in rows if r.map in tsp_maps], TSP_KEYS)
         lines += _tsp_table(tsp_maps, recs)
-    failed = [r for r in rows if r.get("status") != "ok"]
+    failed = [r for r in rows if not r.ok]
     if failed:
         lines += ["## Failed runs", "", "| map | solver | seed | error |", "|---|---|---|---|"]
         for r in failed:
-            err = str(r.get("error") or "").replace("|", "\\|")
-            lines.append(f"| {r['map']} | {r['solver']} | {r['seed']} | {err} |")
+            err = str(r.error or "").replace("|", "\\|")
+            lines.append(f"| {r.map} | {r.solver} | {r.seed} | {err} |")
         lines.append("")
     return "\n".join(lines)
 
 
 def _map_notes(rows, maps, has_energy) -> list[str]:
-    objs = sorted({r.get("pareto_objectives") for r in rows
-                   if r["map"] in maps and r.get("pareto_objectives")})
+    objs = sorted({r.pareto_objectives for r in rows
+                   if r.map in maps and r.pareto_objectives})
     out = ["Columns: *2-D distance* — the waypoint path driven (routed moves, closed tour); "
            "*cost weight* — the paper's Σ m·d + T + K·|Δφ| of the tour in kg·m (the paper "
            "prints Nm) with its translation / transformation / orientation terms; *running "
@@ -128,8 +129,8 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
            "`htetran_opt.motion` (sequential phases, power model of `robot.toml`).", ""]
     per_map = {}
     for r in rows:
-        if r["map"] in maps and r.get("tiling_seed") not in (None, ""):
-            per_map.setdefault(r["map"], set()).add(str(r["tiling_seed"]))
+        if r.map in maps and r.tiling_seed not in (None, ""):
+            per_map.setdefault(r.map, set()).add(str(r.tiling_seed))
     if per_map and all(len(v) == 1 for v in per_map.values()):
         seeds = sorted({next(iter(v)) for v in per_map.values()})
         out += [f"Each map is tiled once (tiling seed {', '.join(seeds)}) and every solver "
@@ -138,8 +139,8 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
         out += ["Each run tiles its map with its own seed (as `htetran-opt plan --seed`), so "
                 "the spreads include the tiling's; Pareto flags compare runs on the same "
                 "tiling.", ""]
-    capped = sorted({r["map"] for r in rows if r["map"] in maps
-                     and str(r.get("tiling_capped")).lower() == "true"})
+    capped = sorted({r.map for r in rows if r.map in maps
+                     and str(r.tiling_capped).lower() == "true"})
     if capped:
         out += [f"**Tiling not reproducible for {', '.join(capped)}**: the tiling took longer "
                 "than CP-SAT's wall-clock cap (3 × tiling time limit + 10 s; a loaded machine), "
@@ -154,9 +155,10 @@ def _map_notes(rows, maps, has_energy) -> list[str]:
     return out
 
 
-def _map_tables(m, recs, has_energy, ns=()) -> list[str]:
+def _map_tables(m, recs: Sequence[Summary], has_energy, ns=()) -> list[str]:
     n = (f"{ns[0]}" if len(ns) == 1 else f"{ns[0]}–{ns[-1]}") if ns else None
-    unc = next((r["uncovered_share"] for r in recs if r["uncovered_share"] is not None), None)
+    unc = next((r.mean_sd("uncovered_share") for r in recs
+                if r.mean_sd("uncovered_share") is not None), None)
     head = f"## {m}" + (f" ({n} tiles" if n is not None else "")
     if unc is not None and unc[0] > 0:
         head += f", {100 * unc[0]:.1f} % of the free area uncovered on average"
@@ -166,36 +168,38 @@ def _map_tables(m, recs, has_energy, ns=()) -> list[str]:
            "transformation / orientation (kg·m) | running time (s) | gap (%) | bound |",
            "|---|---|---|---|---|---|---|"]
     for r in recs:
-        terms = " / ".join(_fmt(r[k], 2, spread=False) for k in
+        ms = r.mean_sd
+        terms = " / ".join(_fmt(ms(k), 2, spread=False) for k in
                            ("cost_translation", "cost_transformation", "cost_orientation"))
-        out.append(f"| {r['solver']}{_status(r)} | {_fmt(r['path_length_m'])} | "
-                   f"{_fmt(r['cost'])} | {terms} | {_fmt_time(r['compute_time_s'])} | "
-                   f"{_fmt(r['gap'], 2, 100.0)} | {r['bound_source'] or '–'} |")
+        out.append(f"| {r.solver}{_status(r)} | {_fmt(ms('path_length_m'))} | "
+                   f"{_fmt(ms('cost'))} | {terms} | {_fmt_time(ms('compute_time_s'))} | "
+                   f"{_fmt(ms('gap'), 2, 100.0)} | {r.bound_source or '–'} |")
     out += ["", "Table 4 layout — trajectory energy and travel time", "",
             "| method | cost weight (kg·m) | energy (J) | translation (J) | transformation (J) "
             "| orientation (J) | motion energy (J) | travel time (s) | Pareto |",
             "|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
-        out.append(f"| {r['solver']}{_status(r)} | {_fmt(r['cost'])} | {_fmt(r['energy_J'])} | "
-                   f"{_fmt(r['energy_translation_J'])} | {_fmt(r['energy_transformation_J'])} | "
-                   f"{_fmt(r['energy_orientation_J'])} | {_fmt(r.get('motion_energy_J'))} | "
-                   f"{_fmt(r['time_s'], 1)} | "
-                   f"{_pareto_cell(r)} |")
+        ms = r.mean_sd
+        out.append(f"| {r.solver}{_status(r)} | {_fmt(ms('cost'))} | {_fmt(ms('energy_J'))} | "
+                   f"{_fmt(ms('energy_translation_J'))} | "
+                   f"{_fmt(ms('energy_transformation_J'))} | "
+                   f"{_fmt(ms('energy_orientation_J'))} | {_fmt(ms('motion_energy_J'))} | "
+                   f"{_fmt(ms('time_s'), 1)} | {_pareto_cell(r)} |")
     out.append("")
     return out
 
 
-def _tsp_table(maps, recs) -> list[str]:
+def _tsp_table(maps, recs: Sequence[Summary]) -> list[str]:
     out = ["## TSPLIB", "", "Tour length in TSPLIB units; gap to the proven optimum where "
            "known (`optimum (...)` says from where), else to the best lower bound.", "",
            "| instance | n | solver | cost | gap (%) | bound | running time (s) | Pareto |",
            "|---|---|---|---|---|---|---|---|"]
     for m in maps:
-        for r in (x for x in recs if x["map"] == m):
-            out.append(f"| {m} | {r['n'] if r['n'] is not None else '–'} | "
-                       f"{r['solver']}{_status(r)} | {_fmt(r['cost'], 1)} | "
-                       f"{_fmt(r['gap'], 2, 100.0)} | {r['bound_source'] or '–'} | "
-                       f"{_fmt_time(r['compute_time_s'])} | {_pareto_cell(r)} |")
+        for r in (x for x in recs if x.map == m):
+            out.append(f"| {m} | {r.n if r.n is not None else '–'} | "
+                       f"{r.solver}{_status(r)} | {_fmt(r.mean_sd('cost'), 1)} | "
+                       f"{_fmt(r.mean_sd('gap'), 2, 100.0)} | {r.bound_source or '–'} | "
+                       f"{_fmt_time(r.mean_sd('compute_time_s'))} | {_pareto_cell(r)} |")
     out.append("")
     return out
 
@@ -237,7 +241,7 @@ def overlap_offsets(points, radius_pt: float = 6.0, rel: float = 0.015) -> list[
     return out
 
 
-def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
+def pareto_png(rows: Sequence[BenchRow], path: Path, dpi: int = 80) -> None:
     """Energy against time per map (cost against compute time where those are missing):
     every run a small point, each solver's mean a marker, the (x, y) Pareto front of the
     solver means dashed. Top row: all solvers; bottom row: a zoom on the means near the
@@ -249,11 +253,11 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    ok = [r for r in rows if r.get("status") == "ok"]
-    maps = list(dict.fromkeys(r["map"] for r in rows))
+    ok = [r for r in rows if r.ok]
+    maps = list(dict.fromkeys(r.map for r in rows))
     cols = max(1, len(maps))
     fig, axes = plt.subplots(2, cols, figsize=(4.4 * cols, 7.4), squeeze=False)
-    label = {id(r): r.get("label") or r["solver"] for r in rows}
+    label = {id(r): r.name for r in rows}
     solver_names = list(dict.fromkeys(label[id(r)] for r in rows))
     cmap = plt.get_cmap("tab10" if len(solver_names) <= 10 else "tab20")
     colour = {s: cmap(i % cmap.N) for i, s in enumerate(solver_names)}
@@ -261,18 +265,19 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     from matplotlib.transforms import offset_copy
     for k, m in enumerate(maps):
         top, zoom = axes[0, k], axes[1, k]
-        mine = [r for r in ok if r["map"] == m]
-        energy = bool(mine) and all(_num(r.get("energy_J")) is not None for r in mine)
-        motion = energy and all(_num(r.get("motion_energy_J")) is not None for r in mine)
+        mine = [r for r in ok if r.map == m]
+        energy = bool(mine) and all(number(r.energy_J) is not None for r in mine)
+        motion = energy and all(number(r.motion_energy_J) is not None for r in mine)
         xk, yk = ("time_s", "motion_energy_J" if motion else "energy_J") if energy else (
             "compute_time_s", "cost")
         xl, yl = (("trajectory time [s]", "motion energy [J] (idle excluded)" if motion else
                    "trajectory energy [J]") if energy else
-                  ("compute time [s]", "cost" if mine and mine[0].get("tiling") in (None, "")
+                  ("compute time [s]", "cost" if mine and mine[0].tiling in (None, "")
                    else "cost weight [kg·m]"))
         runs, means = {}, []
         for s in solver_names:
-            pts = [(_num(r[xk]), _num(r[yk])) for r in mine if label[id(r)] == s]
+            pts = [(number(getattr(r, xk)), number(getattr(r, yk))) for r in mine
+                   if label[id(r)] == s]
             pts = [p for p in pts if None not in p]
             if pts:
                 runs[s] = pts
@@ -341,5 +346,5 @@ def pareto_png(rows: list[dict], path: Path, dpi: int = 80) -> None:
     plt.close(fig)
 
 
-def plan_png_name(row: dict) -> str:
-    return f"plans/{safe_name(row['map'])}__{safe_name(row.get('label') or row['solver'])}.png"
+def plan_png_name(row: BenchRow) -> str:
+    return f"plans/{safe_name(row.map)}__{safe_name(row.name)}.png"

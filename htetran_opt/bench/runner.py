@@ -12,9 +12,10 @@ record with its error; the records are typed, :mod:`.records`), so any executor 
   :func:`~htetran_opt.planning.pipeline.plan` on the shared tiling, the trajectory report of
   :mod:`htetran_opt.motion`, the plan.png bytes.
 
-:func:`run_suite` drives them on an executor and returns one row (a dict, the CSV columns) per
-run, in suite order whatever order they finished in. What a run measures besides the solver's
-result is in :mod:`.metrics`, what its gap is measured against in :mod:`.gaps`.
+:func:`run_suite` drives them on an executor and returns one :class:`~.records.BenchRow` (the
+CSV columns) per run, in suite order whatever order they finished in. What a run measures
+besides the solver's result is in :mod:`.metrics`, what its gap is measured against in
+:mod:`.gaps`.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import re
 import sys
 import time
 import traceback
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -36,24 +38,11 @@ from htetran_opt.bench.metrics import (
     trajectory_metrics,
     uncovered_share,
 )
-from htetran_opt.bench.records import Bound, Instance, RunOutcome
+from htetran_opt.bench.records import COLUMNS, BenchRow, Bound, Instance, RunOutcome
 from htetran_opt.bench.suites import GENERATORS, Config, RunSpec, Suite
 
-#: CSV columns, in order (see the README, "Benchmarks").
-COLUMNS = (
-    "run", "suite", "map", "map_source", "seed", "solver", "objective", "label", "options",
-    "effective_options",
-    "time_limit_s", "profile",
-    "tiling", "tiling_time_limit_s", "tiling_seed", "travel", "closed", "robot", "motion",
-    "status", "error",
-    "n", "regions", "uncovered_share", "tiling_id",
-    "cost", "cost_translation", "cost_transformation", "cost_orientation",
-    "energy_J", "energy_translation_J", "energy_transformation_J", "energy_orientation_J",
-    "time_s", "motion_energy_J", "idle_J", "path_length_m",
-    "compute_time_s", "tiling_time_s", "tiling_capped", "motion_time_s",
-    "solver_status", "tour_cost", "lower_bound", "bound_source", "gap",
-    "pareto", "pareto_et", "pareto_objectives", "plan_png",
-)
+__all__ = ["COLUMNS", "TIMING_COLUMNS", "BenchRow", "run_suite"]
+
 #: Columns that depend on wall-clock measurements (they differ between repeats).
 TIMING_COLUMNS = ("compute_time_s", "tiling_time_s", "tiling_capped", "motion_time_s", "pareto")
 
@@ -76,8 +65,6 @@ def build_workspace(source: str, seed: int, cell_size_m: float):
         n = int(parts[1])
         wseed = int(parts[2]) if len(parts) == 3 else seed
         ws = getattr(instances, parts[0])(wseed, n, cell_size_m)
-        from dataclasses import replace
-
         return replace(ws, name=f"{parts[0]}-{n}-s{wseed}")
     return load_map(source, cell_size_m)
 
@@ -163,22 +150,21 @@ def run_label(solver: str, objective: str | None) -> str:
     return solver if objective in (None, "cost-weight") else f"{solver} [{objective}]"
 
 
-def base_row(suite_name: str, run: RunSpec) -> dict:
+def base_row(suite_name: str, run: RunSpec) -> BenchRow:
+    """The run's configuration columns (a TSPLIB file has no map settings)."""
     c = run.config
-    return {
-        "run": run.index, "suite": suite_name, "map": run.map.label,
-        "map_source": run.map.source, "seed": run.seed, "solver": c.solver,
-        "objective": c.objective if run.map.kind == "map" else None,
-        "label": run_label(c.solver, c.objective if run.map.kind == "map" else None),
-        "options": c.options_json(), "time_limit_s": c.time_limit,
-        "profile": c.profile if run.map.kind == "map" else None,
-        "tiling": c.tiling if run.map.kind == "map" else None,
-        "tiling_time_limit_s": c.tiling_time_limit if run.map.kind == "map" else None,
-        "tiling_seed": run.tiling_seed if run.map.kind == "map" else None,
-        "travel": c.travel if run.map.kind == "map" else None,
-        "closed": c.closed, "robot": c.robot or ("default" if run.map.kind == "map" else None),
-        "motion": c.motion if run.map.kind == "map" else None,
-    }
+    on_map = run.map.kind == "map"
+    return BenchRow(
+        run=run.index, suite=suite_name, map=run.map.label, map_source=run.map.source,
+        seed=run.seed, solver=c.solver, objective=c.objective if on_map else None,
+        label=run_label(c.solver, c.objective if on_map else None),
+        options=c.options_json(), time_limit_s=c.time_limit,
+        profile=c.profile if on_map else None, tiling=c.tiling if on_map else None,
+        tiling_time_limit_s=c.tiling_time_limit if on_map else None,
+        tiling_seed=run.tiling_seed if on_map else None, travel=c.travel if on_map else None,
+        closed=c.closed, robot=c.robot or ("default" if on_map else None),
+        motion=c.motion if on_map else None,
+    )
 
 
 def run_task(suite_name: str, run: RunSpec, instance: Instance,
@@ -193,12 +179,10 @@ def run_task(suite_name: str, run: RunSpec, instance: Instance,
             values, png, bounds = _tsplib_run(run, instance)
         else:
             values, png, bounds = _map_run(run, instance, render_dpi)
-        row.update(values)
-        row["status"], row["error"] = "ok", None
-        return RunOutcome(row, png, bounds)
+        return RunOutcome(replace(row, **values, status="ok", error=None), png, bounds)
     except Exception as exc:  # noqa: BLE001 - a failing run is recorded and the rest go on
-        row["status"], row["error"] = "failed", _err(exc)
-        return RunOutcome(row, traceback=traceback.format_exc(limit=6))
+        return RunOutcome(replace(row, status="failed", error=_err(exc)),
+                          traceback=traceback.format_exc(limit=6))
 
 
 def _tsplib_run(run: RunSpec, instance: Instance):
@@ -273,7 +257,7 @@ def first_seed_runs(suite: Suite) -> set[int]:
 
 
 def run_suite(suite: Suite, executor, *, render_dpi: int | None = 80, progress: bool = True,
-              log=None) -> tuple[list[dict], dict[int, bytes]]:
+              log=None) -> tuple[list[BenchRow], dict[int, bytes]]:
     """Run every run of ``suite`` on ``executor``; (rows in suite order, {run: png bytes})."""
     from tqdm import tqdm
 
@@ -320,27 +304,25 @@ def run_suite(suite: Suite, executor, *, render_dpi: int | None = 80, progress: 
                         log(f"bench: lower bound for {key[1]} failed: {bounds[key].error}")
                 else:
                     if lost is not None:
-                        row = base_row(suite.name, suite.runs[key])
-                        row.update(status="failed", error=lost)
-                        value = RunOutcome(row)
+                        value = RunOutcome(replace(base_row(suite.name, suite.runs[key]),
+                                                   status="failed", error=lost))
                     outcomes[key] = value
                     row = value.row
                     bar.update(1)
-                    if row["status"] == "failed":
-                        bar.write(f"bench: run {row['run']} ({row['map']}, {row['solver']}, "
-                                  f"seed {row['seed']}) failed: {row['error']}")
+                    if row.status == "failed":
+                        bar.write(f"bench: run {row.run} ({row.map}, {row.solver}, "
+                                  f"seed {row.seed}) failed: {row.error}")
     finally:
         bar.close()
     out, pngs = [], {}
     for spec in suite.runs:
         outcome = outcomes[spec.index]
-        row = dict(outcome.row)
         if outcome.png:
             pngs[spec.index] = outcome.png
         inst = instances.get(spec.instance_key)
         bound = bounds.get(run_bound[spec.index]) if spec.index in run_bound else None
-        fill_gap(row, outcome.solver_bounds, bound, None if inst is None else inst.reference)
-        out.append({k: row.get(k) for k in COLUMNS})
+        out.append(fill_gap(outcome.row, outcome.solver_bounds, bound,
+                            None if inst is None else inst.reference))
     return out, pngs
 
 
