@@ -5,14 +5,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from htetran_opt.cli.options import add_command, add_quiet, add_robot
 from htetran_opt.errors import HtetranError
 from htetran_opt.planning.params import MOTION_MODES
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "animate", help="animate the robot along a plan's trajectory (GIF)",
-        description="Rebuild the trajectory of a plan (the one 'export' writes) and write a GIF "
+    p = add_command(sub, "animate", "animate the robot along a plan's trajectory (GIF)",
+                    "Rebuild the trajectory of a plan (the one 'export' writes) and write a GIF "
                     "of the robot's four blocks moving along it over the map and the tiles.")
     p.add_argument("plan", help="a plan folder (holding plan.json) or a plan.json file")
     p.add_argument("--out", default=None,
@@ -26,9 +26,8 @@ def add_parser(sub) -> None:
                    help="trajectory mode (default: the one plan.json records, else sequential)")
     p.add_argument("--speed", type=float, default=None,
                    help="speed in (0, 1] (default: the one plan.json records, else 1)")
-    p.add_argument("--robot", default=None,
-                   help="robot description TOML (default: built-in; must match the plan's cell)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    add_robot(p, "must match the plan's cell")
+    add_quiet(p)
 
 
 def run(args) -> int:

@@ -12,14 +12,14 @@ import shlex
 import sys
 
 from htetran_opt.bench.suites import DEFAULT_MAX_N, SuiteError, parse_solvers, tiling_seed_value
+from htetran_opt.cli.options import add_command, add_quiet, add_time_limit
 from htetran_opt.model.morphology import PROFILES
 
 
 def add_parser(subparsers) -> None:
     """Add the ``bench`` subcommand to an argparse subparsers object."""
-    p = subparsers.add_parser(
-        "bench", help="run a benchmark suite: Pareto tables (md, csv) and plots",
-        description="Run maps × solvers × seeds and write pareto.md (the paper's Tables 3 and "
+    p = add_command(subparsers, "bench", "run a benchmark suite: Pareto tables (md, csv) and plots",
+                    "Run maps × solvers × seeds and write pareto.md (the paper's Tables 3 and "
                     "4 layout), pareto.csv (one row per run), pareto.png and plans/*.png.")
     p.add_argument("--suite", default="paper",
                    help="paper (default), generated, tsplib:DIR, or a suite .toml file")
@@ -31,8 +31,7 @@ def add_parser(subparsers) -> None:
                         "energy-time front (default: the suite's, cost-weight)")
     p.add_argument("--seeds", type=int, default=None,
                    help="seeds 0..N-1 (default: the suite's; built-in suites 3)")
-    p.add_argument("--time-limit", type=float, default=None,
-                   help="solver time limit per stage [s] (default: the suite's; built-in 10)")
+    add_time_limit(p, None, "solver time limit per stage [s] (default: the suite's; built-in 10)")
     p.add_argument("--jobs", type=int, default=1, help="parallel workers (default 1)")
     p.add_argument("--executor", default="local", choices=("local", "ray"),
                    help="local process pool (default) or Ray")
@@ -54,7 +53,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip pareto.png and plans/*.png")
     p.add_argument("--plan-dpi", type=int, default=80, help="plan png resolution (default 80)")
     p.add_argument("--strict", action="store_true", help="exit 1 when any run failed")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p, "no progress bar")
 
 
 def _sizes(text: str | None) -> list[int] | None:
@@ -107,8 +106,8 @@ def run(args) -> int:
         return 2
     for line in summary_lines(rows):
         print(line)
-    plans = any(r.get("plan_png") for r in rows)
+    plans = any(r.plan_png for r in rows)
     print(f"wrote {args.out}/pareto.md, pareto.csv"
           + ("" if args.no_plots else ", pareto.png") + (", plans/*.png" if plans else ""))
-    failed = any(r["status"] != "ok" for r in rows)
+    failed = any(not r.ok for r in rows)
     return 1 if (failed and args.strict) else 0

@@ -13,6 +13,7 @@ import math
 import sys
 from pathlib import Path
 
+from htetran_opt.cli.options import add_command, add_quiet, add_robot
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.frames import frame_of_doc
 from htetran_opt.files.outdir import write_all
@@ -100,18 +101,16 @@ def summary_lines(traj: dict) -> list[str]:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "export", help="rebuild the trajectory of a plan.json and export it",
-        description="Rebuild the time-optimal trajectories of a plan.json (one per region tour) "
+    p = add_command(sub, "export", "rebuild the trajectory of a plan.json and export it",
+                    "Rebuild the time-optimal trajectories of a plan.json (one per region tour) "
                     "and write them as CSV, JSON or a ROS 2 bag.")
     p.add_argument("plan_json", help="plan.json written by 'htetran-opt plan'")
     p.add_argument("--format", default="csv", metavar="FORMATS",
                    help="comma-separated csv,json,rosbag (default csv)")
     p.add_argument("--out", default=None, help="output folder (default: the plan's folder)")
-    p.add_argument("--robot", default=None,
-                   help="robot description TOML (limits, masses, power; default: built-in)")
+    add_robot(p, "limits, masses, power")
     add_motion_options(p, export_flag=None)
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    add_quiet(p)
 
 
 def run(args) -> int:

@@ -8,12 +8,13 @@ from __future__ import annotations
 import json
 
 import solvers
+from htetran_opt.cli.options import add_command
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("solvers", help="list the registered solvers and whether they run here",
-                       description="List the registered solvers (in preference order), "
-                                   "whether they run here, and licence notes.")
+    p = add_command(sub, "solvers", "list the registered solvers and whether they run here",
+                    "List the registered solvers (in preference order), whether they run here, "
+                    "and licence notes.")
     p.add_argument("--json", action="store_true",
                    help="print the registry as JSON (with every solver's options) on stdout")
 

@@ -12,6 +12,7 @@ from htetran_opt.cli.export import (
     parse_formats,
     summary_lines,
 )
+from htetran_opt.cli.options import add_command, add_quiet, add_robot, add_seed, add_time_limit
 from htetran_opt.errors import HtetranError
 from htetran_opt.files.frames import frame_of
 from htetran_opt.files.outdir import stale_outputs, write_all
@@ -39,9 +40,9 @@ FLAGS = {"solver": "--solver", "objective": "--objective", "profile": "--profile
 
 def add_parser(sub) -> None:
     d = PlanParams()
-    p = sub.add_parser("plan", help="plan complete coverage of a map",
-                       description="Tile a map, order the tiles with a solver, time the tours, "
-                                   "write plan.json and plan.png (and trajectory files).")
+    p = add_command(sub, "plan", "plan complete coverage of a map",
+                    "Tile a map, order the tiles with a solver, time the tours, write plan.json "
+                    "and plan.png (and trajectory files).")
     p.add_argument("map", nargs="?", default=None,
                    help=f"built-in map ({', '.join(DEFAULT_MAPS)}; default {DEFAULT_MAP}), a "
                         ".txt text map, a ROS .yaml map or a .npy array")
@@ -61,12 +62,10 @@ def add_parser(sub) -> None:
                         "and rotation that keep the most floor; origin puts it on the map's "
                         "origin along the image; X,Y,YAW places lattice point (0, 0) at X, Y [m] "
                         "with its x axis at YAW [deg], map frame")
-    p.add_argument("--robot", default=None, help="robot description TOML (default: built-in)")
+    add_robot(p)
     p.add_argument("--out", default="plan_out", help="output folder (default: plan_out)")
-    p.add_argument("--seed", type=int, default=d.seed,
-                   help=f"seed of the tiler and the solver (default {d.seed})")
-    p.add_argument("--time-limit", type=float, default=d.time_limit,
-                   help="solver time limit per stage [s] (default: each solver's own)")
+    add_seed(p, d.seed, "seed of the tiler and the solver")
+    add_time_limit(p, d.time_limit, "solver time limit per stage [s] (default: each solver's own)")
     p.add_argument("--open", action="store_true",
                    help="open path instead of a closed tour (default: closed)")
     p.add_argument("--travel", default=d.travel, choices=TRAVEL_MODES,
@@ -77,7 +76,7 @@ def add_parser(sub) -> None:
                         "(default: the tiler's)")
     p.add_argument("--json", action="store_true",
                    help="print a machine-readable summary (JSON) on stdout instead of text")
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    add_quiet(p)
     add_motion_options(p)
 
 

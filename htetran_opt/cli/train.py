@@ -18,27 +18,27 @@ import sys
 import numpy as np
 
 import solvers
-from htetran_opt.cli.options import parse_pairs
+from htetran_opt.cli.options import add_command, add_quiet, add_seed, add_time_limit, parse_pairs
 
 VAL_SEED = 10_000  # validation tilesets use seeds VAL_SEED + i (benchmarks use others)
 
 
 def add_parser(subparsers) -> None:
-    p = subparsers.add_parser(
-        "train", help="train the rl-ppo policy on random tilesets",
-        description="Train the RL-PPO pointer network (paper §4) with PPO on random "
+    p = add_command(subparsers, "train", "train the rl-ppo policy on random tilesets",
+                    "Train the RL-PPO pointer network (paper §4) with PPO on random "
                     "tilesets; writes periodic checkpoints and a .best.pt beside --out.")
     p.add_argument("--tiles", type=int, required=True,
                    help="tile count of the validation set (and of training without "
                         "--curriculum)")
     p.add_argument("--steps", type=int, default=2000, help="batches in all (default 2000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_seed(p)
     p.add_argument("--out", default="rl_ppo.pt", help="checkpoint file (default rl_ppo.pt)")
     p.add_argument("--resume", default=None, metavar="CKPT",
                    help="continue from a checkpoint (default: start afresh)")
     p.add_argument("--init", default=None, metavar="WEIGHTS",
                    help="start a new run from these policy weights (shipped file or "
-                        "checkpoint; fresh critic and optimiser, the file's network settings)")
+                        "checkpoint; fresh critic and optimiser, the file's network settings; "
+                        "default: none)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--curriculum", default=None, metavar="N1,N2,...",
                    help="tile counts trained in turn, equal shares of the steps (e.g. 20,50; "
@@ -47,15 +47,14 @@ def add_parser(subparsers) -> None:
                                                   "else cpu)")
     p.add_argument("--val-size", type=int, default=32, help="validation tilesets (default 32)")
     p.add_argument("--pool", type=int, default=256, help="tilesets in the pool (default 256)")
-    p.add_argument("--time-limit", type=float, default=None,
-                   help="stop after this many seconds (with a checkpoint; default: no limit)")
+    add_time_limit(p, None, "stop after this many seconds (with a checkpoint; default: no limit)")
     p.add_argument("--variant", default="shipped", choices=("shipped", "pure"),
                    help="shipped: the rl-ppo settings (cost prior, shared baseline); pure: the "
                         "paper's network as written (no cost prior, critic baseline b(O), "
                         "critic on r(pi|O)); --set overrides either (default shipped)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="a PPOConfig setting, repeatable (e.g. --set epochs=2)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet(p, "no progress bar")
 
 
 class TilesetPool:

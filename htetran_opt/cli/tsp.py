@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 import solvers
-from htetran_opt.cli.options import parse_pairs
+from htetran_opt.cli.options import add_command, add_seed, add_time_limit, parse_pairs
 from htetran_opt.files.outdir import write_all
 from solvers.tsplib import format_tour, read_tsplib
 
@@ -22,16 +22,14 @@ DEFAULT_SOLVER = "nearest+2opt+oropt"
 
 def add_parser(subparsers) -> None:
     """Add the ``tsp`` subcommand to an argparse subparsers object."""
-    p = subparsers.add_parser(
-        "tsp", help="solve a TSPLIB .tsp/.atsp file",
-        description="Solve a TSPLIB TSP or ATSP file with a registered solver or chain "
+    p = add_command(subparsers, "tsp", "solve a TSPLIB .tsp/.atsp file",
+                    "Solve a TSPLIB TSP or ATSP file with a registered solver or chain "
                     "(see 'htetran-opt solvers').")
     p.add_argument("file", help="TSPLIB file (TSP or ATSP)")
     p.add_argument("--solver", default=DEFAULT_SOLVER,
                    help=f"solver or chain like 'aco+oropt' (default {DEFAULT_SOLVER})")
-    p.add_argument("--time-limit", type=float, default=None,
-                   help="time limit per stage [s] (default: each solver's own)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    add_time_limit(p, None, "time limit per stage [s] (default: each solver's own)")
+    add_seed(p)
     p.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
                    help="solver option, repeatable (e.g. --option runs=1)")
     p.add_argument("--open", action="store_true", help="open path instead of a closed tour")
