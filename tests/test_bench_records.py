@@ -48,6 +48,7 @@ def test_csv_round_trip_is_byte_identical_and_typed(tmp_path):
 @pytest.mark.parametrize("header, cells, message", [
     ("run,bogus", "1,2", "p.csv: unknown column 'bogus'"),
     ("run,n", "1,many", "p.csv: column n: expected int, got 'many'"),
+    ("run,pareto", "1,yes", "p.csv: column pareto: expected bool, got 'yes'"),
 ])
 def test_a_bad_csv_cell_names_the_file_and_column(tmp_path, header, cells, message):
     (tmp_path / "p.csv").write_text(f"{header}\n{cells}\n")

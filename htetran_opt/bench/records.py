@@ -142,8 +142,8 @@ class BenchRow:
             kind = _KIND[key]
             try:
                 values[key] = None if text in (None, "") else (
-                    text.lower() == "true" if kind is bool else kind(text))
-            except ValueError:
+                    _BOOL_CELLS[text] if kind is bool else kind(text))
+            except (KeyError, ValueError):
                 raise ValueError(f"{where}: column {key}: expected {kind.__name__}, "
                                  f"got {text!r}") from None
         return cls(**values)
@@ -157,6 +157,7 @@ _BOOL = ("closed", "tiling_capped", "pareto", "pareto_et")
 _STR = ("suite", "map", "map_source", "solver", "objective", "label", "options",
         "effective_options", "profile", "tiling", "travel", "robot", "motion", "status", "error",
         "tiling_id", "solver_status", "bound_source", "pareto_objectives", "plan_png")
+_BOOL_CELLS = {"true": True, "false": False}
 _KIND: dict[str, type] = {k: (int if k in _INT else bool if k in _BOOL else
                               str if k in _STR else float) for k in COLUMNS}
 
