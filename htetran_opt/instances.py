@@ -89,7 +89,8 @@ def random_tileset(seed_or_rng, n_tiles: int, cell_size_m: float = 0.297) -> Til
     rng = _rng(seed_or_rng)
     for _ in range(20):
         ws = random_room(rng, int(n_tiles * 1.4) + 4, cell_size_m)
-        tiles = tiles_from_tiling(tile_coverage(ws, repair=False))
+        # hug=False: the greedy these instances (and the results recorded on them) were made by
+        tiles = tiles_from_tiling(tile_coverage(ws, repair=False, hug=False))
         if len(tiles) >= n_tiles:
             break
     else:  # pragma: no cover - rooms are sized to hold more tiles than asked

@@ -68,17 +68,20 @@ def greedy_cover(wedges: np.ndarray, n_wedges: int, open_mask: np.ndarray,
 
 def tile_coverage(ws: Workspace, *, repair: bool = True, window_time_limit: float = 0.2,
                   max_windows: int = 60, max_span: int = 12, time_limit: float = 60.0,
-                  seed: int = 0, cand: Candidates | None = None) -> Tiling:
+                  seed: int = 0, cand: Candidates | None = None, hug: bool = True) -> Tiling:
     """Greedy cover, then the hole-focused window repair (see the module docstring).
 
     ``window_time_limit``: CP-SAT's deterministic time per window; ``max_windows``: CP-SAT
-    windows at most; ``max_span``: the widest window side [cells]; ``time_limit``: the cap on
+    windows at most; ``max_span``: the widest window side [cells]; ``hug``: the greedy's
+    tie-break by open neighbours (False: the first of the placements stranding the fewest
+    wedges, the greedy before that tie-break); ``time_limit``: the cap on
     this process's CPU time [s] (a safety cap: a loaded machine does not cut the repair short,
     so the result stays the same)."""
     t0, c0 = time.perf_counter(), time.process_time()
     cand = candidates(ws) if cand is None else cand
     chosen = np.array(greedy_cover(cand.wedges, ws.free.size, ws.free.ravel(),
-                                   wedge_neighbours(ws.free.shape)), dtype=np.int64)
+                                   wedge_neighbours(ws.free.shape) if hug else None),
+                      dtype=np.int64)
     greedy_covered = 4 * len(chosen)
     stats = {"repair_windows": 0, "repair_skipped_by_lp": 0, "repair_gained_wedges": 0,
              "wall_capped": False}
