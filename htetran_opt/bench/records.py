@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, get_args, get_type_hints
 
 
 @dataclass(frozen=True)
@@ -152,14 +152,10 @@ class BenchRow:
 #: pareto.csv's columns, in order (the fields of :class:`BenchRow`).
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(BenchRow))
 
-_INT = ("run", "seed", "tiling_seed", "n", "regions")
-_BOOL = ("closed", "tiling_capped", "pareto", "pareto_et")
-_STR = ("suite", "map", "map_source", "solver", "objective", "label", "options",
-        "effective_options", "profile", "tiling", "travel", "robot", "motion", "status", "error",
-        "tiling_id", "solver_status", "bound_source", "pareto_objectives", "plan_png")
+#: The type of each column's values (its annotation without the None).
+_KIND: dict[str, type] = {name: next(t for t in get_args(hint) if t is not type(None))
+                          for name, hint in get_type_hints(BenchRow).items()}
 _BOOL_CELLS = {"true": True, "false": False}
-_KIND: dict[str, type] = {k: (int if k in _INT else bool if k in _BOOL else
-                              str if k in _STR else float) for k in COLUMNS}
 
 
 @dataclass(frozen=True)
