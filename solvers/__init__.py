@@ -13,6 +13,8 @@ small, else the compiled iterated local search ``"ils"``), and ``check(name, **o
 validates a name and its options against the registry before any long work (``solve`` runs
 the same check). A solver that ends without a tour raises ``SolverFailedError``.
 ``parse_chain`` gives a chain's specs; ``jsonable`` turns option values into JSON data.
+The registry (``registry``: ``SPECS``, ``register``, the look-ups) holds the built-in solvers
+declared as data in ``catalogue`` (a ``spec.SolverSpec`` each, its options ``spec.Option``).
 
 Large problems (thousands of nodes) are given sparse: k candidate successors per node and a
 vectorised function pricing any arc, O(n k) memory (``SparseProblem``; ``nearest``, ``2opt``,
