@@ -15,8 +15,10 @@ direct sequential move (shape change, turn, straight drive) between the two tile
 whole-body planner routes around obstacles or re-plans is priced higher in the same ratio as
 its planned cost exceeds the planner's lower bound for the move (the ``pricer`` of
 :mod:`htetran_opt.planning.move_costs`, both in the planner's units), so detours cost time and
-energy too. The plan is then
-driven and reported from the real trajectory.
+energy too. A matrix cannot price the straight runs driven without stopping (they depend on
+consecutive moves), so the solver's tour is then re-ordered on its driven value, runs
+included (:mod:`htetran_opt.planning.run_tours`). The plan is then driven and reported from
+the real trajectory.
 """
 
 from __future__ import annotations

@@ -27,6 +27,7 @@ from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL
     PlanParams,
 )
 from htetran_opt.planning.poses import alternatives, best_configs
+from htetran_opt.planning.run_tours import refine_result
 from htetran_opt.planning.sparse_costs import sparse_problem
 from htetran_opt.planning.travel import (
     polyline_length,
@@ -346,6 +347,10 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         t1 = time.perf_counter()
         result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
                                **solver_options)
+        if params.objective != "cost-weight" and isinstance(problem, solvers.Problem):
+            # the matrix cannot price straight runs; the tour is re-ordered for them
+            result = refine_result(result, problem, tiles.take(index), robot, params.objective,
+                                   closed)
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
         log.info("region %d: %d tiles toured by %s: %s, cost %.6g, %.2f s", r, len(index),
                  result.solver, result.status.value, result.cost, result.wall_time_s)
