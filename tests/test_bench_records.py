@@ -4,13 +4,17 @@ same bytes; Pareto flags, gaps and per-solver summaries come back as new typed r
 from __future__ import annotations
 
 from dataclasses import FrozenInstanceError
+from pathlib import Path
 
 import pytest
 
 from htetran_opt.bench.gaps import fill_gap
 from htetran_opt.bench.pareto import aggregate, flag_rows
 from htetran_opt.bench.records import COLUMNS, BenchRow, Bound
-from htetran_opt.bench.report import csv_text, read_csv
+from htetran_opt.bench.replication import replication_markdown, tiles_per_map
+from htetran_opt.bench.report import csv_text, markdown, read_csv
+
+PAPER = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "paper"
 
 
 def _rows():
@@ -83,3 +87,16 @@ def test_summaries_count_seeds_and_keep_the_errors():
     assert exact.pareto == 2 and exact.n == 23
     assert recs[2].errors == ('OptionError: no_such_option, "quoted"',)
     assert recs[2].mean_sd("cost") is None
+
+
+def test_recorded_paper_results_regenerate_from_their_csv():
+    # the typed rows read back from a recorded pareto.csv give the recorded files again (below
+    # their header of command and machine): pareto.csv itself, pareto.md and REPLICATION.md
+    rows = read_csv(PAPER / "pareto.csv")
+    assert csv_text(rows) == (PAPER / "pareto.csv").read_text()
+    for name, text, start in (
+            ("pareto.md", markdown(rows, title="t"), "Values are mean"),
+            ("REPLICATION.md", replication_markdown(
+                rows, tiles_of=tiles_per_map(["scenario1", "scenario2"])), "Paper figures from")):
+        recorded = (PAPER / name).read_text()
+        assert text[text.index(start):] == recorded[recorded.index(start):], name
