@@ -27,7 +27,7 @@ __all__ = ["build_table", "ils", "local_search", "nearest_tour"]
 
 # solvers._jit.helper_digest("_ils_tour.py", "_ils_moves.py", "_jit.py"): update it when
 # those files change, so that numba recompiles the entry points below
-HELPER_SOURCES = "efdd8c0797f6a288"
+HELPER_SOURCES = "ea24918a45bb24ef"
 
 
 @njit

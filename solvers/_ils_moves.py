@@ -14,7 +14,8 @@ the first that is not):
 3. or-3opt (segment insertion, ``_or3opt``): arcs a -> succ(a), pred(c) -> c, e -> succ(e) become
    a -> c, e -> succ(a), pred(c) -> succ(e): the block c..e moves, unreversed, after a.
 
-``pk`` (int64): [symmetric, dummy or -1, segment_max, kick window, or3opt, kick swaps];
+``pk`` (int64): [symmetric, dummy or -1, segment_max, kick window, or3opt, kick swaps,
+longest 2-opt reversal on asymmetric costs];
 ``fv`` (float64): [current cost, best cost, tolerance]. The arrays are those of
 ``solvers._ils_tour``.
 """
@@ -33,11 +34,13 @@ def _dir(cs, u, v, fwd):
 
 
 @njit
-def _two_opt(cs, t, pos, G, iv, m, sym, nb, i, fwd, best, r1, r2):
+def _two_opt(cs, t, pos, G, iv, m, sym, rmax, nb, i, fwd, best, r1, r2):
     """2-opt at the node a in position i, for c in a's row of ``nb``. ``fwd``: arcs a -> succ(a) and
     c -> succ(c) become a -> c and succ(a) -> succ(c) (positions i+1 .. pos(c) turn round);
     else pred(a) -> a and pred(c) -> c become c -> a and pred(c) -> pred(a) (positions
-    pos(c) .. i-1). Returns (best delta, r1, r2): the given ones unless a move beats them."""
+    pos(c) .. i-1). On asymmetric costs only stretches of at most ``rmax`` positions turn
+    (pricing a longer one costs O(its length)). Returns (best delta, r1, r2): the given ones
+    unless a move beats them."""
     s = 1 if fwd else -1
     a = t[i]
     ix = (i + s) % m
@@ -52,7 +55,7 @@ def _two_opt(cs, t, pos, G, iv, m, sym, nb, i, fwd, best, r1, r2):
             break
         j = pos[c]
         off = (s * (j - i)) % m
-        if off < 2 or off == m - 1:
+        if off < 2 or off == m - 1 or (not sym and off > rmax):
             continue
         y = t[(j + s) % m]
         lo, hi = (ix, j) if fwd else (j, ix)
@@ -111,10 +114,10 @@ def _best_at(cs, t, pos, G, iv, fv, out_nb, in_nb, pk, i):
     kind = 0
     r1, r2, r3, r4 = 0, 0, 0, 0
     # (the direction flags are literals, so numba compiles each direction on its own)
-    b, q1, q2 = _two_opt(cs, t, pos, G, iv, m, sym, out_nb, i, True, best, r1, r2)
+    b, q1, q2 = _two_opt(cs, t, pos, G, iv, m, sym, pk[6], out_nb, i, True, best, r1, r2)
     if b < best:
         best, kind, r1, r2 = b, 1, q1, q2
-    b, q1, q2 = _two_opt(cs, t, pos, G, iv, m, sym, in_nb, i, False, best, r1, r2)
+    b, q1, q2 = _two_opt(cs, t, pos, G, iv, m, sym, pk[6], in_nb, i, False, best, r1, r2)
     if b < best:
         best, kind, r1, r2 = b, 1, q1, q2
     segmax = pk[2]

@@ -172,7 +172,11 @@ def _revcost(cs, t, G, iv, m, sym, i, j):
     if sym:
         return 0.0
     narcs = (j - i) % m
-    if narcs <= 12:
+    # the prefix sums are rebuilt from the first changed position (iv[0]) on demand; after a
+    # local change far before the range, summing the range directly is cheaper (this keeps a
+    # kick's local search O(its moves), not O(m), on asymmetric costs)
+    need = (j if i <= j else m) - iv[0]
+    if narcs <= 12 or 2 * narcs <= need:
         s = 0.0
         p = i
         for _ in range(narcs):

@@ -3,8 +3,10 @@
 The steps, in order, each recorded in ``Result.steps`` (and so in ``Result.to_dict()``) with
 its status, cost, bound, time and message; the result's message says the same in one line:
 
-0. ``ils.warm()``: numba loads the compiled kernels once per process (compiles them on a
-   machine's first run); this counts against the budget, before it is shared out.
+0. ``ils.warm()``: numba loads the compiled kernels, once per process (0.3-1 s; on a
+   machine's first run, or after the kernels changed, it compiles them: 20-30 s of CPU). It
+   is recorded as the step ``numba start-up`` with its time, and the budget starts after it:
+   the budget is the search's, so the first run on a machine is as good as the next ones.
 1. ``ils`` (the compiled iterated local search) from nearest neighbour, or from the given
    order: ``KICKS_PER_NODE`` x m kicks, so the same seed gives the same tour, but never past
    its share of the budget (all of it, less a reserve for step 3, when ``exact`` is not
@@ -43,9 +45,9 @@ BOUND_MAX_N = 2_500
 
 
 def _step(problem, solver: str, out: Outcome | None, t0: float, *, message: str = "",
-          lower=None, failed: bool = False) -> dict[str, Any]:
+          lower=None, failed: bool = False, status: str = "feasible") -> dict[str, Any]:
     cost = None
-    status = Status.FAILED.value if failed else (out.status.value if out else "feasible")
+    status = Status.FAILED.value if failed else (out.status.value if out else status)
     if out is not None and out.order:
         cost = problem.cost_of(out.order)
     return {"solver": solver, "status": status, "cost": cost,
@@ -60,12 +62,16 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
     """The portfolio of the module docstring within ``time_limit`` seconds."""
     from .ils import ils, ils_sparse, warm
 
+    steps: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+    took = warm()  # numba's start-up, once per process, before the budget starts
+    if took > 0:
+        steps.append(_step(problem, "numba start-up", None, t0, status="done",
+                           message=f"ILS kernels loaded (or compiled) in {took:.2f} s, "
+                                   f"before the budget"))
     t_start = time.perf_counter()
     budget = float(time_limit) if time_limit is not None else 10.0
     deadline = t_start + budget
-    warm()  # numba's start-up, once per process, counted in the budget
-    budget = max(deadline - time.perf_counter(), 1e-3)
-    steps: list[dict[str, Any]] = []
     sparse = isinstance(problem, SparseProblem)
     m = problem.n + (1 if (not problem.closed and problem.start is None) else 0)
     try_exact = not sparse and m <= exact_max_n

@@ -48,6 +48,9 @@ from .sparse import SparseProblem, sparse_closed_form
 # Rounds without a time limit and kicks=None: this many per node (at least _MIN_KICKS).
 KICKS_PER_NODE = 50
 _MIN_KICKS = 2_000
+# On asymmetric costs a 2-opt move turns at most this many positions round: pricing the
+# turned arcs costs O(length) after each change, which made every kick O(m) at scale.
+REVERSE_MAX = 100
 
 
 def _kernel():
@@ -148,10 +151,11 @@ class _State:
 
 
 def _run(cs, m: int, tour: np.ndarray, out_nb, in_nb, *, symmetric: bool, dummy: int | None,
-         segment_max: int, window: int, or3opt: bool, kick_swaps: int, kicks: int | None, deadline,
+         segment_max: int, window: int, or3opt: bool, kick_swaps: int, reverse_max: int,
+         kicks: int | None, deadline,
          rng: np.random.Generator, exact_cost) -> tuple[np.ndarray, dict]:
     pk = np.array([int(symmetric), -1 if dummy is None else dummy, segment_max, window,
-                   int(or3opt), kick_swaps], dtype=np.int64)
+                   int(or3opt), kick_swaps, max(2, min(reverse_max, m))], dtype=np.int64)
     start_cost = exact_cost(tour)
     tol = 1e-9 * max(start_cost / max(m, 1), 1e-300)
     st = _State(cs, tour, out_nb, in_nb, pk, int(rng.integers(1, 2**62)), tol)
@@ -211,7 +215,8 @@ def _message(note: str, info: dict, extra: str = "") -> str:
 
 def ils(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
         kicks: int | None = None, neighbours: int = 10, segment_max: int = 3,
-        window: int = 30, or3opt: bool = True, kick_swaps: int = 4) -> Outcome:
+        window: int = 30, or3opt: bool = True, kick_swaps: int = 4,
+        reverse_max: int = REVERSE_MAX) -> Outcome:
     """Iterated local search on a dense problem (see the module docstring)."""
     deadline = None if time_limit is None else time.perf_counter() + time_limit
     k = _kernel()
@@ -232,7 +237,8 @@ def ils(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generato
     cs = (d, np.zeros(1, dtype=np.int64), np.zeros(1), meta)
     best, info = _run(cs, m, tour, out_nb, in_nb, symmetric=cf.symmetric, dummy=cf.dummy,
                       segment_max=int(segment_max), window=int(window), or3opt=bool(or3opt),
-                      kick_swaps=int(kick_swaps), kicks=kicks, deadline=deadline, rng=rng,
+                      kick_swaps=int(kick_swaps), reverse_max=int(reverse_max), kicks=kicks,
+                      deadline=deadline, rng=rng,
                       exact_cost=cf.tour_cost)
     status = Status.TIME_LIMIT if info["timed_out"] else Status.FEASIBLE
     return Outcome(cf.decode(best), status, message=_message(note, info))
@@ -241,7 +247,7 @@ def ils(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generato
 def ils_sparse(problem: SparseProblem, *, init=None, time_limit=None,
                rng: np.random.Generator, kicks: int | None = None, neighbours: int = 10,
                segment_max: int = 3, window: int = 30, or3opt: bool = True,
-               kick_swaps: int = 4) -> Outcome:
+               kick_swaps: int = 4, reverse_max: int = REVERSE_MAX) -> Outcome:
     """Iterated local search on a ``SparseProblem`` (moves on the candidate arcs only)."""
     deadline = None if time_limit is None else time.perf_counter() + time_limit
     k = _kernel()
@@ -292,7 +298,8 @@ def ils_sparse(problem: SparseProblem, *, init=None, time_limit=None,
     symmetric = bool(np.allclose(cf.pair(s_u, d_u), cf.pair(d_u, s_u), rtol=0, atol=0))
     best, info = _run(cs, m, tour, out_nb, in_nb, symmetric=symmetric, dummy=cf.dummy,
                       segment_max=int(segment_max), window=int(window), or3opt=bool(or3opt),
-                      kick_swaps=int(kick_swaps), kicks=kicks, deadline=deadline, rng=rng,
+                      kick_swaps=int(kick_swaps), reverse_max=int(reverse_max), kicks=kicks,
+                      deadline=deadline, rng=rng,
                       exact_cost=cf.tour_cost)
     status = Status.TIME_LIMIT if info["timed_out"] else Status.FEASIBLE
     return Outcome(cf.decode(best), status,

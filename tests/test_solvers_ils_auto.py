@@ -25,6 +25,12 @@ from solvers import (
 from solvers.registry import SPECS, Option
 
 
+def searched(steps):
+    """The solver steps of an ``auto`` result (the numba start-up step only appears in the
+    first call of a process)."""
+    return [s["solver"] for s in steps if s["solver"] != "numba start-up"]
+
+
 def energy_like(n, seed, closed=True, start=None):
     """A structured asymmetric instance: a grid with holes, distance + shape change + turn."""
     rng = np.random.default_rng(seed)
@@ -118,17 +124,17 @@ def test_auto_proves_small_instances_and_records_its_steps():
     p = energy_like(30, 2)
     r = solve(p, "auto", seed=0)
     assert r.status is Status.OPTIMAL and r.gap is not None and r.gap < 1e-6
-    assert [s["solver"] for s in r.steps] == ["ils", "exact"]
+    assert searched(r.steps) == ["ils", "exact"]
     assert "ils" in r.message and "exact" in r.message and "optimal" in r.message
     doc = json.loads(json.dumps(r.to_dict()))
-    assert [s["solver"] for s in doc["steps"]] == ["ils", "exact"]
-    assert doc["steps"][1]["status"] == "optimal"
+    assert searched(doc["steps"]) == ["ils", "exact"]
+    assert doc["steps"][-1]["status"] == "optimal"
 
 
 def test_auto_above_exact_max_n_runs_ils_and_a_bound():
     p = energy_like(60, 4)
     r = solve(p, "auto", exact_max_n=20, kicks=500)
-    assert [s["solver"] for s in r.steps] == ["ils", "bound:assignment"]
+    assert searched(r.steps) == ["ils", "bound:assignment"]
     assert r.lower_bound is not None and r.lower_bound <= r.cost
     assert "gap" in r.message
 
@@ -136,8 +142,25 @@ def test_auto_above_exact_max_n_runs_ils_and_a_bound():
 def test_auto_on_a_sparse_problem_is_ils_only():
     p = energy_like(80, 6)
     r = solve(_sparse(p, 8), "auto", kicks=300)
-    assert [s["solver"] for s in r.steps] == ["ils"]
+    assert searched(r.steps) == ["ils"]
     assert "no lower bound" in r.message
+
+
+def test_auto_budget_starts_after_the_numba_start_up(monkeypatch):
+    import time
+
+    import solvers.ils
+
+    def slow_warm():
+        time.sleep(1.0)
+        return 1.0
+
+    monkeypatch.setattr(solvers.ils, "warm", slow_warm)
+    r = solve(energy_like(150, 2), "auto", seed=0, time_limit=1.0, kicks=10**9, exact_max_n=0)
+    assert r.steps[0]["solver"] == "numba start-up" and r.steps[0]["wall_time_s"] >= 1.0
+    assert "before the budget" in r.steps[0]["message"]
+    assert r.steps[1]["solver"] == "ils" and r.steps[1]["wall_time_s"] >= 0.6
+    assert r.steps[1]["status"] == "time_limit"
 
 
 def test_auto_same_seed_same_tour():
