@@ -85,8 +85,10 @@ class MotionTotals:
             values = [getattr(r, name) for r in reports]
             if kind is np.ndarray:
                 summed[name] = np.concatenate(values) if values else np.zeros(0)
-            else:
+            elif kind is float:
                 summed[name] = float(sum(values))
+            else:  # a new kind of field needs its own rule here
+                raise TypeError(f"EnergyReport.{name}: no rule to sum a {kind}")
         return cls(tj.EnergyReport(**summed), float(sum(r.motion_J for r in reports)))
 
     def to_dict(self) -> dict[str, float]:
