@@ -7,24 +7,27 @@ Sections (``--parts``, comma-separated):
   the old default ``nearest+oropt`` against the optimum ``exact`` proves (``--exact-limit``).
 * ``exact``: ``exact`` alone on the structured energy-like ATSPs of ANCHORS.md
   (``instances.structured_atsp``): time to prove optimality.
-* ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget) and ``ils`` alone (10 s,
-  in the same process, so without numba's start-up) against LKH (runs=1,
-  size-chosen parameters, ``--lkh-limit`` s) and ``nearest+2opt+oropt``; gaps to the best tour
-  found by any of them.
+* ``large``: tilesets of 1,500-3,000 tiles: ``auto`` (default budget), ``ils`` alone (20 s)
+  and LKH (runs=1, size-chosen parameters, ``--lkh-limit`` s, when elkai is installed); gaps
+  to the best known tour (``results/best_known.json``, made by ``best_known.py``).
 * ``sparse``: 10,000-tile tilesets as sparse problems (16 candidates): ``auto`` (which runs
-  ``ils`` on sparse problems) at two budgets against ``nearest+2opt+oropt``.
+  ``ils`` on sparse problems) at two budgets; gaps to the best known tour.
 * ``tsplib``: ``ils`` alone and OR-Tools routing, each given ``--tsplib-limit`` s, on every
   instance up to 1,002 nodes in ``--tsplib-dir`` (gaps to the proven optima in OPTIMA.txt).
 
     python benchmarks/bench_tours.py --parts rooms,exact,large,sparse,tsplib \\
         --tsplib-dir TSPLIB_DIR --out benchmarks/results/tours.md
 
-Wall times on a shared 2-core machine vary by +-15 % or more under load.
+Wall times on a shared 2-core machine vary by +-15 % or more under load; the tables give
+CPU time beside them. numba's start-up (loading, or on a machine's first run compiling, the
+ILS kernels) is done once before any measurement and reported in the header: ``auto`` records
+it as a step outside its budget.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import sys
 import time
@@ -90,32 +93,50 @@ def part_exact(sizes, seeds, limit) -> list[str]:
     return out + [""]
 
 
+def best_known(problem, *costs: float) -> tuple[float, str]:
+    """The reference of a large instance: the best of ``results/best_known.json`` (long LKH
+    and ILS runs, ``benchmarks/best_known.py``) and the costs measured in this run."""
+    from best_known import best
+
+    rec = best(problem)
+    found = [c for c in costs if c is not None]
+    if rec is not None and rec <= min(found):
+        return rec, "recorded"
+    return min(found), "this run" if rec is None else "this run (beats the recorded one)"
+
+
+def timed_cpu(problem, name, **kw):
+    """``timed`` with the process's CPU time too (the machine may be loaded)."""
+    c0 = time.process_time()
+    res, wall = timed(problem, name, **kw)
+    return res, wall, time.process_time() - c0
+
+
 def part_large(sizes, seeds, lkh_limit) -> list[str]:
-    out = ["## Large tilesets: `auto` (10 s budget) vs LKH and nearest+2opt+oropt", "",
-           f"Gaps are to the best tour any of them found (LKH: runs=1, size-chosen parameters, "
-           f"{lkh_limit:g} s).", "",
-           "| instance | n | best | auto gap | auto s | ils 10 s gap | ils s | LKH gap | LKH s | "
-           "n+2opt+oropt gap | its s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["## Large tilesets: default `auto` (10 s budget) against the best known tour", "",
+           "Target: within 1 % of the best known with the tour stage <= 20 s. Best known: "
+           "`results/best_known.json` (long LKH-3 and `ils` runs, `benchmarks/best_known.py`) "
+           f"or a better tour of this run. LKH: runs=1, size-chosen parameters, "
+           f"{lkh_limit:g} s (when elkai is installed).", "",
+           "| instance | n | best known | auto gap | auto s (CPU s) | ils 20 s gap | "
+           "LKH gap | LKH s | target |", "|---|---|---|---|---|---|---|---|---|"]
     for n in sizes:
         for seed in seeds:
             p = room_problem(n, seed)
-            au, t_au = timed(p, "auto", seed=seed)
-            il, t_il = timed(p, "ils", seed=seed, time_limit=10.0)  # kernels loaded by auto
-            rows = {"auto": (au.cost, t_au), "ils": (il.cost, t_il)}
+            au, t_au, c_au = timed_cpu(p, "auto", seed=seed)
+            il, _ = timed(p, "ils", seed=seed, time_limit=20.0)
+            lk, t_lk = None, None
             if solvers.SPECS["lkh"].installed:
                 try:
                     lk, t_lk = timed(p, "lkh", runs=1, time_limit=lkh_limit, seed=seed)
-                    rows["lkh"] = (lk.cost, t_lk)
                 except solvers.SolverError as exc:
                     print(f"lkh on {p.name}: {exc}", file=sys.stderr)
-            ls, t_ls = timed(p, "nearest+2opt+oropt", seed=seed)
-            rows["ls"] = (ls.cost, t_ls)
-            best = min(c for c, _ in rows.values())
-            cells = []
-            for key in ("auto", "ils", "lkh", "ls"):
-                c, t = rows.get(key, (None, None))
-                cells += ["n/a", "n/a"] if c is None else [pct(c, best), f"{t:.1f}"]
-            out.append(f"| {p.name} | {n} | {best:.6g} | " + " | ".join(cells) + " |")
+            ref, how = best_known(p, au.cost, il.cost, lk.cost if lk else None)
+            met = au.cost <= 1.01 * ref and t_au <= 20.0
+            lkh_cells = ["n/a", "n/a"] if lk is None else [pct(lk.cost, ref), f"{t_lk:.1f}"]
+            out.append(f"| {p.name} | {n} | {ref:.6g} ({how}) | {pct(au.cost, ref)} | "
+                       f"{t_au:.1f} ({c_au:.1f}) | {pct(il.cost, ref)} | "
+                       + " | ".join(lkh_cells) + f" | {'met' if met else 'not met'} |")
             print(out[-1], file=sys.stderr, flush=True)
     return out + [""]
 
@@ -142,20 +163,26 @@ def sparse_room(n: int, seed: int, k: int = 16) -> solvers.SparseProblem:
 
 def part_sparse(sizes, seeds, limits) -> list[str]:
     out = ["## Sparse tilesets (k = 16 candidates): `auto` (= `ils` there) by budget", "",
-           "No reference optimum at this size: gaps are to the best tour in the row.", "",
-           "| instance | n | nearest+2opt+oropt gap | its s | "
-           + " | ".join(f"auto {t:g} s gap | s" for t in limits) + " |",
-           "|---|---|---|---|" + "---|---|" * len(limits)]
+           "Target at 10,000 tiles: within 3 % of the best known with the tour stage <= 60 s "
+           "(the solver's set-up, pricing its arc table, counts against its limit; building "
+           "the candidate lists is the pipeline's and is timed apart). Best known as above.",
+           "", "| instance | n | lists s | best known | "
+           + " | ".join(f"auto {t:g} s gap | s (CPU s)" for t in limits) + " | target |",
+           "|---|---|---|---|" + "---|---|" * len(limits) + "---|"]
     for n in sizes:
         for seed in seeds:
+            t0 = time.perf_counter()
             p = sparse_room(n, seed)
-            base, t_b = timed(p, "nearest+2opt+oropt", seed=seed)
-            runs = [timed(p, "auto", seed=seed, time_limit=t) for t in limits]
-            best = min([base.cost] + [r.cost for r, _ in runs])
-            cells = [pct(base.cost, best), f"{t_b:.1f}"]
-            for r, t in runs:
-                cells += [pct(r.cost, best), f"{t:.1f}"]
-            out.append(f"| {p.name} | {n} | " + " | ".join(cells) + " |")
+            t_lists = time.perf_counter() - t0
+            runs = [timed_cpu(p, "auto", seed=seed, time_limit=t) for t in limits]
+            ref, how = best_known(p, *[r.cost for r, _, _ in runs])
+            cells = []
+            met = False
+            for r, t, c in runs:
+                cells += [pct(r.cost, ref), f"{t:.1f} ({c:.1f})"]
+                met = met or (r.cost <= 1.03 * ref and t <= 60.0)
+            out.append(f"| {p.name} | {n} | {t_lists:.1f} | {ref:.6g} ({how}) | "
+                       + " | ".join(cells) + f" | {'met' if met else 'not met'} |")
             print(out[-1], file=sys.stderr, flush=True)
     return out + [""]
 
@@ -213,11 +240,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     ints = lambda s: [int(v) for v in s.split(",") if v]  # noqa: E731
     parts = args.parts.split(",")
+    from solvers.ils import warm
+
+    t_warm = warm()
     lines = ["# Tours: the default solver and the compiled ILS", "",
              f"Command: `python benchmarks/bench_tours.py {' '.join(argv or sys.argv[1:])}`",
              f"Machine: {platform.machine()}, {platform.python_version()}, numpy "
-             f"{np.__version__}; measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
-             ""]
+             f"{np.__version__}; measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
+             f"load average at the start {os.getloadavg()[0]:.1f}; numba start-up "
+             f"{t_warm:.1f} s (before any measurement)", ""]
     if "rooms" in parts:
         lines += part_rooms(ints(args.room_sizes), ints(args.room_seeds), args.exact_limit)
     if "exact" in parts:

@@ -50,7 +50,7 @@ KICKS_PER_NODE = 50
 _MIN_KICKS = 2_000
 # On asymmetric costs a 2-opt move turns at most this many positions round: pricing the
 # turned arcs costs O(length) after each change, which made every kick O(m) at scale.
-REVERSE_MAX = 100
+REVERSE_MAX = 1_000
 
 
 def _kernel():

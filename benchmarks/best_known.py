@@ -1,0 +1,140 @@
+"""Best-known tours of the large benchmark instances of ``bench_tours.py``: long runs.
+
+``--by lkh`` (dense instances only): LKH-3 (through elkai, the optional ``[lkh]`` extra,
+non-commercial licence) with its default parameters (subgradient ascent on, ``MAX_TRIALS`` =
+nodes) for ``--runs`` runs. ``--by ils``: the project's ``ils`` for ``--time-limit`` seconds
+(dense or sparse; at 10,000 tiles no dense LKH fits in memory). Each records the tour cost
+(exact, in the problem's own units), how it was produced and the time in
+``benchmarks/results/best_known.json``: every run is kept, and ``best`` is the lowest, which
+``bench_tours.py`` reads for its gaps.
+
+    python benchmarks/best_known.py --by lkh --instances room1500-s0,room3000-s0 --time-limit 1500
+    python benchmarks/best_known.py --by ils --instances room1500-s0,sparse10000-s0 --time-limit 600
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+FILE = HERE / "results" / "best_known.json"
+
+
+def load() -> dict:
+    return json.loads(FILE.read_text()) if FILE.exists() else {}
+
+
+def fingerprint(problem) -> str:
+    """A digest of the instance's costs: the generators (tiling, energy model) change with the
+    project, and a recorded tour only counts for the very instance it was found on."""
+    h = hashlib.sha256()
+    if hasattr(problem, "matrix"):
+        h.update(np.ascontiguousarray(problem.matrix, dtype=float).tobytes())
+    else:
+        h.update(np.ascontiguousarray(problem.neighbours).tobytes())
+        h.update(np.ascontiguousarray(problem.neighbour_cost, dtype=float).tobytes())
+    return h.hexdigest()[:16]
+
+
+def record(problem, cost: float, how: dict) -> float:
+    """Add a run's tour cost for ``problem``; returns its best known cost now."""
+    data = load()
+    key = fingerprint(problem)
+    entry = data.get(problem.name)
+    if entry is None or entry.get("fingerprint") != key:  # a new instance of that name
+        entry = data[problem.name] = {"fingerprint": key, "runs": []}
+    entry["runs"].append({"cost": float(cost), **how,
+                          "recorded": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())})
+    entry["best"] = min(r["cost"] for r in entry["runs"])
+    FILE.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    return entry["best"]
+
+
+def best(problem) -> float | None:
+    """The best known tour cost of ``problem`` (None when none is recorded for it, or the
+    recorded one was found on another instance of the same name)."""
+    entry = load().get(problem.name)
+    if entry is None or entry.get("fingerprint") != fingerprint(problem):
+        return None
+    return entry["best"]
+
+
+def instance(name: str):
+    """``room<n>-s<seed>`` (dense, as ``bench_tours.room_problem``) or ``sparse<n>-s<seed>``
+    (``bench_tours.sparse_room``)."""
+    import bench_tours
+
+    kind, seed = name.rsplit("-s", 1)
+    if kind.startswith("room"):
+        return bench_tours.room_problem(int(kind[4:]), int(seed))
+    if kind.startswith("sparse"):
+        return bench_tours.sparse_room(int(kind[6:]), int(seed))
+    raise SystemExit(f"best_known: unknown instance {name!r} (expected room<n>-s<seed> or "
+                     f"sparse<n>-s<seed>)")
+
+
+def long_ils(problem, time_limit: float, seed: int):
+    from solvers import solve
+    from solvers.ils import warm
+
+    warm()
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    res = solve(problem, "ils", seed=seed, time_limit=time_limit)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return res.cost, f"ils seed={seed} time_limit={time_limit:g}", wall, cpu
+
+
+def long_lkh(problem, runs: int, time_limit: float, seed: int):
+    from solvers.closed_form import closed_form
+    from solvers.lkh import MAX_INT_COST, lkh_problem_text, run_lkh
+    from solvers.scaling import scale_to_int
+
+    cf = closed_form(problem)
+    sc = scale_to_int(cf.matrix, MAX_INT_COST)
+    params = (f"RUNS = {runs}\nSEED = {seed}\nPROBLEM_FILE = :stdin:\n"
+              f"TOTAL_TIME_LIMIT = {time_limit:.1f}\n")
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    tour = run_lkh(params, lkh_problem_text(sc.ints, cf.symmetric))
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    order = cf.decode(tour)
+    return problem.cost_of(order), params.replace("\n", "; ").strip("; "), wall, cpu
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--by", choices=("lkh", "ils"), default="lkh")
+    ap.add_argument("--instances", default="room1500-s0,room3000-s0")
+    ap.add_argument("--runs", type=int, default=1)
+    ap.add_argument("--time-limit", type=float, default=1500.0,
+                    help="lkh: its TOTAL_TIME_LIMIT (checked between trials, after the "
+                         "ascent); ils: its time limit")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args(argv)
+    for name in args.instances.split(","):
+        p = instance(name)
+        if args.by == "lkh":
+            cost, params, wall, cpu = long_lkh(p, args.runs, args.time_limit, args.seed)
+            by = "LKH-3 (elkai 2.0.1), default parameters (subgradient ascent on)"
+        else:
+            cost, params, wall, cpu = long_ils(p, args.time_limit, args.seed)
+            by = "the project's ils, one long run"
+        how = {"by": by,
+               "params": params, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
+               "command": "python benchmarks/best_known.py " + " ".join(argv or sys.argv[1:])}
+        now = record(p, cost, how)
+        print(f"{name}: {cost:.6g} in {wall:.0f} s wall / {cpu:.0f} s CPU (best known now "
+              f"{now:.6g})", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
