@@ -220,6 +220,7 @@ def test_plan_on_a_turned_map_keeps_every_block_on_free_pixels(tmp_path, robot):
     doc = json.loads((out / "plan.json").read_text())
     lat = doc["lattice"]
     assert lat["mode"] == "auto" and abs(lat["yaw_deg"] - (17.0 + math.degrees(0.2))) < 1.0
+    assert lat["search_s"] > 0 and lat["search_cpu_s"] > 0
     cov = doc["coverage"]
     assert cov["free_floor_from"] == "pixels"
     assert cov["covered_area_m2"] <= cov["free_wedge_area_m2"] + 1e-9

@@ -35,6 +35,7 @@ class SearchResult:
     candidates: int
     yaws: tuple[float, ...]
     wall_time_s: float
+    cpu_time_s: float = 0.0  # this process's CPU time (the wall time an idle machine gives)
 
 
 def _windows(img: FloorImage, max_pixels: int, block: int = 192):
@@ -72,7 +73,7 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
     An image of more than ``max_pixels`` pixels is scored on windows of that many pixels in
     all, those with the most boundary pixels (12 offset steps then), and only the refined and
     the grid's best placement are computed on the whole image."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     windows = None
     if img.rows * img.cols > max_pixels:
         windows = _windows(img, max_pixels)
@@ -118,7 +119,8 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
         best = max((free_wedges(img, cell_m, p) for p in dict.fromkeys(
             (scored[0][2], grid_best))), key=lambda lat: int(lat.free.sum()))
         return SearchResult(best.trimmed(), int(best.free.sum()), "free_wedges_in_windows",
-                            len(seen), tuple(yaws), time.perf_counter() - t0)
+                            len(seen), tuple(yaws), time.perf_counter() - t0,
+                            time.process_time() - c0)
     best, how = scored[0][2], "free_wedges"
     value = scored[0][0]
     if rescore > 1 and value <= rescore_max_wedges:
@@ -127,7 +129,7 @@ def search(img: FloorImage, cell_m: float, *, steps: int = 24, top: int = 3,
         value, _, best = max(ranked, key=lambda t: (t[0], t[1]))
         how = "coverable"
     return SearchResult(best.trimmed(), int(value), how, len(seen), tuple(yaws),
-                        time.perf_counter() - t0)
+                        time.perf_counter() - t0, time.process_time() - c0)
 
 
 def _moved(p: Placement, du: float, dv: float, dyaw: float, cell_m: float, size_m
@@ -235,7 +237,7 @@ def place(ok: np.ndarray, res_m: float, cell_m: float, map_origin, lattice,
         lat = found.lattice
         info = {"mode": "auto", "scored_by": found.scored_by, "candidates": found.candidates,
                 "yaws_tried_deg": [math.degrees(y) for y in found.yaws],
-                "search_s": found.wall_time_s}
+                "search_s": found.wall_time_s, "search_cpu_s": found.cpu_time_s}
     else:
         x, y, yaw = lattice
         dx, dy = x - ox, y - oy  # the map point in the image frame
