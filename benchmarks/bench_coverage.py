@@ -174,7 +174,10 @@ def report(rows, big, load0, load1, command) -> list[str]:
             f"offices: mean {_pc(np.mean(cov))} (min {_pc(min(cov))}, origin placement "
             f"{_pc(np.mean([r['origin_covered'] for r in sel]))}): "
             f"{_verdict(np.mean(cov) >= target)} on the mean, "
-            f"{sum(c >= target for c in cov)} of {len(cov)} maps each.")
+            f"{sum(c >= target for c in cov)} of {len(cov)} maps each."
+            + "".join(f" {r['map']}: the lattice allows {_pc(r['auto_lattice'])}, the tiling "
+                      f"covers {_pc(r['auto_wedges'])} of its free wedges."
+                      for r in sel if r["auto_covered"] < target))
     # the search is single-threaded: its CPU time is the wall time of an idle machine
     ws_, cs_ = max(r["search_wall"] for r in rows), max(r["search_cpu"] for r in rows)
     out.append(f"- lattice search <= {TARGET_SEARCH_S:g} s added to the plan (offices): at "
