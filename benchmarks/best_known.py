@@ -3,7 +3,9 @@
 ``--by lkh`` (dense instances only): LKH-3 (through elkai, the optional ``[lkh]`` extra,
 non-commercial licence) with its default parameters (subgradient ascent on, ``MAX_TRIALS`` =
 nodes) for ``--runs`` runs. ``--by ils``: the project's ``ils`` for ``--time-limit`` seconds
-(dense or sparse; at 10,000 tiles no dense LKH fits in memory). Each records the tour cost
+(dense or sparse; at 10,000 tiles no dense LKH fits in memory); ``--by nearest+2opt+oropt``:
+that chain to its local optimum (on a sparse problem it prices any arc it needs on demand,
+which the ILS's fixed arc table does not). Each records the tour cost
 (exact, in the problem's own units), how it was produced and the time in
 ``benchmarks/results/best_known.json``: every run is kept, and ``best`` is the lowest, which
 ``bench_tours.py`` reads for its gaps.
@@ -35,8 +37,8 @@ def fingerprint(problem) -> str:
     """A digest of the instance's costs: the generators (tiling, energy model) change with the
     project, and a recorded tour only counts for the very instance it was found on."""
     h = hashlib.sha256()
-    if hasattr(problem, "matrix"):
-        h.update(np.ascontiguousarray(problem.matrix, dtype=float).tobytes())
+    if hasattr(problem, "cost"):  # a dense Problem
+        h.update(np.ascontiguousarray(problem.cost, dtype=float).tobytes())
     else:
         h.update(np.ascontiguousarray(problem.neighbours).tobytes())
         h.update(np.ascontiguousarray(problem.neighbour_cost, dtype=float).tobytes())
@@ -80,16 +82,20 @@ def instance(name: str):
                      f"sparse<n>-s<seed>)")
 
 
-def long_ils(problem, time_limit: float, seed: int):
+def long_run(problem, solver: str, time_limit: float, seed: int):
+    """``solver`` (``ils`` with ``time_limit``; a chain such as ``nearest+2opt+oropt`` runs to
+    its local optimum)."""
     from solvers import solve
     from solvers.ils import warm
 
     warm()
+    opts = {"time_limit": time_limit} if solver == "ils" else {}
     t0 = time.perf_counter()
     c0 = time.process_time()
-    res = solve(problem, "ils", seed=seed, time_limit=time_limit)
+    res = solve(problem, solver, seed=seed, **opts)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    return res.cost, f"ils seed={seed} time_limit={time_limit:g}", wall, cpu
+    limit = f" time_limit={time_limit:g}" if opts else ""
+    return res.cost, f"{solver} seed={seed}{limit}", wall, cpu
 
 
 def long_lkh(problem, runs: int, time_limit: float, seed: int):
@@ -111,7 +117,7 @@ def long_lkh(problem, runs: int, time_limit: float, seed: int):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--by", choices=("lkh", "ils"), default="lkh")
+    ap.add_argument("--by", choices=("lkh", "ils", "nearest+2opt+oropt"), default="lkh")
     ap.add_argument("--instances", default="room1500-s0,room3000-s0")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--time-limit", type=float, default=1500.0,
@@ -125,8 +131,8 @@ def main(argv=None) -> int:
             cost, params, wall, cpu = long_lkh(p, args.runs, args.time_limit, args.seed)
             by = "LKH-3 (elkai 2.0.1), default parameters (subgradient ascent on)"
         else:
-            cost, params, wall, cpu = long_ils(p, args.time_limit, args.seed)
-            by = "the project's ils, one long run"
+            cost, params, wall, cpu = long_run(p, args.by, args.time_limit, args.seed)
+            by = f"the project's {args.by}, one run"
         how = {"by": by,
                "params": params, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
                "command": "python benchmarks/best_known.py " + " ".join(argv or sys.argv[1:])}
