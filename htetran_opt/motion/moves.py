@@ -21,45 +21,28 @@ the orientation lever of the shape x the angle turned.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from htetran_opt.model.lattice import placement_table, wedge_centroid
+from htetran_opt.model.lattice import CENTROID_OFFSETS, placement_table, wedge_centroid
 from htetran_opt.model.morphology import servo_angles_rad
+from htetran_opt.motion.clearance import Clearances
+from htetran_opt.motion.direct import DirectMoves
 from htetran_opt.motion.footprint import block_vertices
+from htetran_opt.motion.parts import MovePlan, Part, price_parts
 from htetran_opt.motion.primitives import lattice
 from htetran_opt.motion.sweep import BlockedGrid
 
 _TABLE = placement_table()
 #: Drives are checked in pieces of at most this length [cells] (small boxes around them).
 PIECE_CELLS = 1.0
-
-
-@dataclass(frozen=True)
-class Part:
-    kind: str  # "swing" | "spin" | "drive"
-    q_from: np.ndarray  # (6,) cell units (x, y in cells), angles in rad
-    q_to: np.ndarray
-    morph_from: int
-    morph_to: int
-
-
-@dataclass(frozen=True, eq=False)
-class MovePlan:
-    """A planned move: its parts, trajectory segment end poses, and its priced terms."""
-
-    parts: tuple[Part, ...]
-    method: str  # "direct-source" | "direct-target" | "search"
-    terms: tuple[float, float, float]  # translation, transformation, orientation [kg m]
-    driven_cells: float = 0.0
-    segments: tuple = field(default=(), repr=False)  # end poses (cell units) of each segment
-
-    @property
-    def cost(self) -> float:
-        return float(sum(self.terms))
+#: Bounded searches run on the window of the map their cost limit can reach; sources are
+#: batched by blocks of this many cells a side.
+WINDOW_BLOCK = 8
+#: A window holding more than this share of the graph's nodes searches the whole graph.
+WINDOW_MAX_SHARE = 0.5
 
 
 def tile_configs(blocks: np.ndarray, morph: np.ndarray, rot: np.ndarray):
@@ -69,7 +52,7 @@ def tile_configs(blocks: np.ndarray, morph: np.ndarray, rot: np.ndarray):
     return c, off.astype(np.int64)
 
 
-class MoveGraph:
+class MoveGraph(DirectMoves, Clearances):
     """The configuration graph of one workspace, and move planning on it (cell units)."""
 
     def __init__(self, ws, robot, model):
@@ -99,6 +82,10 @@ class MoveGraph:
         self.prim_ok = [self._all_free(p.wedges) & self.legal[p.src] for p in self.lat.primitives]
         self.spin_ok = {k: self._all_free(s.wedges) & self.legal[s.src]
                         for k, s in self.lat.spins.items()}
+        # pose point - offset of every configuration: how far apart two can be [cells]
+        rel = _TABLE[:, 1, :2] + CENTROID_OFFSETS[_TABLE[:, 1, 2]]
+        self._pose_margin = float(np.ptp(rel, axis=0).max()) + 1e-9
+        self._tpath_table = None
         self._build_edges()
 
     # ------------------------------------------------------------------ masks and graph
@@ -184,235 +171,99 @@ class MoveGraph:
         t0 = tri[idx] + s0[:, :, None, None] * delta
         t1 = tri[idx] + s1[:, :, None, None] * delta
         hulls = np.concatenate([t0, t1], axis=2).reshape(-1, 6, 2)  # (pieces * 4, 6, 2)
-        hit = self.grid.hulls_hit(hulls).reshape(-1, 4).any(axis=1)
-        out = np.ones(p, dtype=bool)
-        out[np.unique(idx[hit])] = False
-        return out
-
-    # ------------------------------------------------------------------ direct moves
-    def _swing_chain(self, config, offset, morph_to):
-        """Swings from a placement to ``morph_to`` (B2 still): list of (primitive index,
-        config, offset) before each swing, and the final (config, offset)."""
-        path = self.lat.shape_path[(config // 4, morph_to)]
-        chain, c, o = [], config, np.asarray(offset)
-        for m in path[1:]:
-            i = next(i for i, p in enumerate(self.lat.primitives)
-                     if p.kind == "swing" and p.src == c and p.dst // 4 == m)
-            chain.append((i, c, o.copy()))
-            p = self.lat.primitives[i]
-            c, o = p.dst, o + p.shift
-        return chain, c, o
-
-    def _ok_at(self, mask: np.ndarray, offset) -> bool:
-        oy, ox = int(offset[1]) + 1, int(offset[0]) + 1
-        if not (0 <= oy < self.shape[0] and 0 <= ox < self.shape[1]):
-            return False
-        return bool(mask[oy, ox])
-
-    def _quarters(self, d_from: int, d_to: int) -> list[int]:
-        k = (d_to - d_from) % 4
-        return {0: [0], 1: [1], 2: [2, -2], 3: [-1]}[k]
-
-    def _swing_parts(self, chain, end_c):
-        parts = []
-        for i, c, o in chain:
-            p = self.lat.primitives[i]
-            q0 = self.pose(c, o)
-            q1 = q0.copy()
-            q1[3:] = self.servo[p.dst // 4]
-            parts.append(Part("swing", q0, q1, c // 4, p.dst // 4))
-        return parts
-
-    def direct_known(self, variant: int, k: int, cs: int, os_, cg: int, og) -> MovePlan:
-        """The direct move that :meth:`direct_costs` found clear (variant 0 or 1, k quarter
-        turns), built without checking again."""
-        name = ("direct-source", "direct-target")[variant]
-        return self._direct(name, cs, np.asarray(os_), cg, np.asarray(og), True, only_k=k)
-
-    def direct(self, cs: int, os_, cg: int, og, drive_ok: bool | None = None):
-        """The cheaper of the two direct moves that is clear, or None."""
-        best = None
-        for variant in ("direct-source", "direct-target"):
-            mv = self._direct(variant, cs, np.asarray(os_), cg, np.asarray(og), drive_ok)
-            if mv is not None and (best is None or mv.cost < best.cost - 1e-12):
-                best = mv
-        return best
-
-    def _direct(self, variant, cs, os_, cg, og, drive_ok, only_k=None):
-        d_s, d_g = int(_TABLE[cs][1][2]), int(_TABLE[cg][1][2])
-        qs, qg = self.pose(cs, os_), self.pose(cg, og)
-        best = None
-        for k in self._quarters(d_s, d_g) if only_k is None else [only_k]:
-            if variant == "direct-source":
-                chain, c1, o1 = self._swing_chain(cs, os_, cg // 4)
-                spin_c, spin_o = c1, o1
-                spin_key = (c1, k)
-            else:
-                # the placement of s's shape with B2 on g's B2, spun back to s's heading
-                c1, off = _same_b2(cg, cs // 4)
-                o1 = og + off
-                spin_c, spin_o, spin_key = c1, o1, (c1, -k)
-                chain, c_end, o_end = self._swing_chain(c1, o1, cg // 4)
-                if c_end != cg or not np.array_equal(o_end, og):
-                    continue
-            if drive_ok is not True and not all(self._ok_at(self.prim_ok[i], o)
-                                                for i, _, o in chain):
-                continue
-            if k != 0 and not self._ok_at(self.spin_ok[spin_key], spin_o):
-                continue
-            if k == 0 and not self._ok_at(self.legal[spin_c], spin_o):
-                continue
-            parts = []
-            if variant == "direct-source":
-                parts += self._swing_parts(chain, c1)
-                q = self.pose(c1, o1)
-                q = self._spin_parts(parts, q, k, cg // 4)
-                q_end = qg.copy()
-                q_end[2] = q[2]
-                if drive_ok is None and not self.drives_clear(q, q_end)[0]:
-                    continue
-                if drive_ok is False:
-                    continue
-                if np.hypot(*(q_end[:2] - q[:2])) > 1e-12:
-                    parts.append(Part("drive", q, q_end, cg // 4, cg // 4))
-            else:
-                q_mid = qs.copy()
-                q_mid[:2] = qg[:2]
-                if drive_ok is None and not self.drives_clear(qs, q_mid)[0]:
-                    continue
-                if drive_ok is False:
-                    continue
-                if np.hypot(*(q_mid[:2] - qs[:2])) > 1e-12:
-                    parts.append(Part("drive", qs, q_mid, cs // 4, cs // 4))
-                q = self._spin_parts(parts, q_mid, k, cs // 4)
-                swings = self._swing_parts(chain, cg)
-                for sp in swings:  # continuous heading through the swings
-                    a, b = sp.q_from.copy(), sp.q_to.copy()
-                    a[2] = b[2] = q[2]
-                    parts.append(Part("swing", a, b, sp.morph_from, sp.morph_to))
-            mv = self._finish(parts, variant)
-            if best is None or mv.cost < best.cost - 1e-12:
-                best = mv
-        return best
-
-    def _spin_parts(self, parts, q, k, morph):
-        for _ in range(abs(k)):
-            q1 = q.copy()
-            q1[2] += math.copysign(math.pi / 2, k)
-            parts.append(Part("spin", q, q1, morph, morph))
-            q = q1
-        return q
-
-    def direct_costs(self, cs, os_, cg, og, *, choice: bool = False):
-        """(p,) cost [kg m] of the cheaper clear direct move of each pair (inf when neither
-        is clear), vectorised; :meth:`direct` builds the same motions one at a time. With
-        ``choice``: also the variant (0 source, 1 target, -1 none) and quarter turns of each."""
-        cs, cg = np.asarray(cs, dtype=np.int64), np.asarray(cg, dtype=np.int64)
-        os_, og = np.asarray(os_).reshape(-1, 2), np.asarray(og).reshape(-1, 2)
-        p = len(cs)
-        best = np.full(p, np.inf)
-        pick_v = np.full(p, -1, dtype=np.int64)
-        pick_k = np.zeros(p, dtype=np.int64)
-        if p == 0:
-            return (best, pick_v, pick_k) if choice else best
-        ms, mg = cs // 4, cg // 4
-        ds, dg = _TABLE[cs, 1, 2], _TABLE[cg, 1, 2]
-        turn = (dg - ds) % 4
-        quarters = np.where(turn == 3, 1, turn)  # quarter turns made (2 either way)
-        qs = self._poses(cs, os_)
-        qg = self._poses(cg, og)
-        dist = np.linalg.norm(qg[:, :2] - qs[:, :2], axis=1)
-        base = self.mass * dist * self.cell + self._tpath()[ms, mg]
-        ks = {0: (0,), 1: (1,), 2: (2, -2), 3: (-1,)}
-        for vi, variant in enumerate(("direct-source", "direct-target")):
-            ok = np.zeros(p, dtype=bool)
-            kk = np.zeros(p, dtype=np.int64)
-            spin_morph = mg if variant == "direct-source" else ms
-            cost = base + self.model.orientation[spin_morph] * quarters * (math.pi / 2)
-            for t in range(4):
-                for k in ks[t]:
-                    sel = np.flatnonzero(turn == t)
-                    if len(sel) == 0:
-                        continue
-                    good = self._direct_masks(variant, k, cs[sel], os_[sel], cg[sel], og[sel])
-                    new = sel[good & ~ok[sel]]
-                    kk[new] = k
-                    ok[new] = True
-            cand = np.flatnonzero(ok & (cost < best))
-            if len(cand) == 0:
-                continue
-            if variant == "direct-source":
-                q0 = qg[cand].copy()
-                q0[:, :2] = qs[cand, :2]
-                clear = self.drives_clear(q0, qg[cand])
-            else:
-                q1 = qs[cand].copy()
-                q1[:, :2] = qg[cand, :2]
-                clear = self.drives_clear(qs[cand], q1)
-            best[cand[clear]] = cost[cand[clear]]
-            pick_v[cand[clear]] = vi
-            pick_k[cand[clear]] = kk[cand[clear]]
-        return (best, pick_v, pick_k) if choice else best
-
-    def _poses(self, c, o) -> np.ndarray:
-        b2 = _TABLE[c, 1]
-        from htetran_opt.model.lattice import CENTROID_OFFSETS
-
-        xy = b2[:, :2] + o + CENTROID_OFFSETS[b2[:, 2]]
-        return np.column_stack([xy, math.pi / 2 * b2[:, 2], self.servo[c // 4]])
-
-    def _lookup(self, mask: np.ndarray, o: np.ndarray) -> np.ndarray:
-        oy, ox = o[:, 1] + 1, o[:, 0] + 1
-        inb = (oy >= 0) & (oy < self.shape[0]) & (ox >= 0) & (ox < self.shape[1])
-        out = np.zeros(len(o), dtype=bool)
-        out[inb] = mask[oy[inb], ox[inb]]
-        return out
-
-    def _direct_masks(self, variant, k, cs, os_, cg, og) -> np.ndarray:
-        """Swings and spin of a direct move clear (look-ups), per pair, for quarter turns k."""
-        out = np.zeros(len(cs), dtype=bool)
-        if variant == "direct-source":
-            start_c, start_o, target_m = cs, os_, cg // 4
-        else:
-            start_c = np.array([_same_b2(int(c), int(m))[0] for c, m in zip(cg, cs // 4,
-                                                                             strict=True)],
-                               dtype=np.int64)
-            start_o = og + np.array([_same_b2(int(c), int(m))[1] for c, m in zip(
-                cg, cs // 4, strict=True)]).reshape(-1, 2)
-            target_m = cg // 4
-        groups = start_c * 8 + target_m
-        for key in np.unique(groups):
-            sel = np.flatnonzero(groups == key)
-            c0, m = int(key // 8), int(key % 8)
-            chain, c1, _ = self._swing_chain(c0, np.zeros(2, dtype=np.int64), m)
-            o = start_o[sel]
-            good = np.ones(len(sel), dtype=bool)
-            for i, _, rel in chain:
-                good &= self._lookup(self.prim_ok[i], o + rel)
-            end_o = o + (self._swing_chain(c0, np.zeros(2, dtype=np.int64), m)[2])
-            spin_c, spin_o = (c1, end_o) if variant == "direct-source" else (c0, o)
-            kk = k if variant == "direct-source" else -k
-            if k != 0:
-                good &= self._lookup(self.spin_ok[(spin_c, kk)], spin_o)
-            else:
-                good &= self._lookup(self.legal[spin_c], spin_o)
-            out[sel] = good
-        return out
+        return ~self.grid.groups_hit(hulls, np.repeat(idx, 4), p)
 
     # ------------------------------------------------------------------ search
-    def search(self, src_node: int, dst_node: int, limit: float = np.inf):
-        """Shortest configuration-graph path; None when there is none (within ``limit``)."""
-        dist, pred = dijkstra(self.graph, directed=True, indices=src_node,
-                              return_predecessors=True, limit=limit)
-        if not np.isfinite(dist[dst_node]) and np.isfinite(limit):
-            dist, pred = dijkstra(self.graph, directed=True, indices=src_node,
-                                  return_predecessors=True)
-        if not np.isfinite(dist[dst_node]):
+    def _reach_cells(self, limit: float) -> float:
+        """How far [cells] a node's offset can lie from its source's on a path costing at most
+        ``limit``: every primitive costs at least mass x cell x the distance its pose point
+        moves (swings keep B2 still, turns pay their landing drive), and the pose point lies
+        within ``_pose_margin`` of the offset."""
+        unit = self.mass * self.cell
+        if not np.isfinite(limit) or unit <= 0:
+            return np.inf
+        return float(limit) / unit + self._pose_margin
+
+    def _window(self, lo, hi) -> np.ndarray | None:
+        """Sorted nodes whose offsets lie in the box [lo, hi] (cells, inclusive), or None when
+        that is most of the graph (search it whole)."""
+        if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
             return None
-        nodes = [dst_node]
-        while nodes[-1] != src_node:
-            nodes.append(int(pred[nodes[-1]]))
-        nodes = nodes[::-1]
+        h, w = self.shape
+        x0, y0 = (max(int(math.floor(v)) + 1, 0) for v in lo)
+        x1, y1 = min(int(math.ceil(hi[0])) + 2, w), min(int(math.ceil(hi[1])) + 2, h)
+        ids = self.node[:, y0:max(y0, y1), x0:max(x0, x1)].ravel()
+        ids = ids[ids >= 0]  # ascending: nodes are numbered in (config, oy, ox) order
+        return None if len(ids) > WINDOW_MAX_SHARE * self.n_nodes else ids
+
+    def _dijkstra(self, ids, sources, limit, predecessors=False):
+        """Dijkstra from global ``sources`` on the window ``ids`` (None: the whole graph)."""
+        if ids is None:
+            return dijkstra(self.graph, directed=True, indices=sources, limit=limit,
+                            return_predecessors=predecessors)
+        sub = self.graph[ids][:, ids]
+        return dijkstra(sub, directed=True, indices=np.searchsorted(ids, sources), limit=limit,
+                        return_predecessors=predecessors)
+
+    @staticmethod
+    def _local(ids, nodes) -> tuple[np.ndarray, np.ndarray]:
+        """Positions of global ``nodes`` in the window ``ids`` and whether they are in it."""
+        nodes = np.asarray(nodes)
+        if ids is None:
+            return nodes, np.ones(nodes.shape, dtype=bool)
+        pos = np.clip(np.searchsorted(ids, nodes), 0, max(len(ids) - 1, 0))
+        return pos, (ids[pos] == nodes) if len(ids) else np.zeros(nodes.shape, dtype=bool)
+
+    def distances(self, src, dst, limit, chunk: int = 16) -> np.ndarray:
+        """(m,) configuration-graph distances [kg m] of src[i] -> dst[i] (nodes) where at most
+        ``limit[i]``, inf beyond. Sources are grouped by blocks of ``WINDOW_BLOCK`` cells and,
+        within a block, by their largest limit (``chunk`` at a time); each group is searched
+        on the window of the map its limit can reach: the same distances as on the whole
+        graph, without touching (or allocating for) the rest of the map."""
+        src, dst = np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64)
+        limit = np.broadcast_to(np.asarray(limit, dtype=float), src.shape)
+        out = np.full(len(src), np.inf)
+        if len(src) == 0:
+            return out
+        sources, inv = np.unique(src, return_inverse=True)
+        inv = inv.ravel()
+        reach = np.full(len(sources), -np.inf)
+        np.maximum.at(reach, inv, limit)
+        off = self.node_off[sources]
+        _, block = np.unique(off // WINDOW_BLOCK, axis=0, return_inverse=True)
+        order = np.lexsort((reach, block.ravel()))
+        pairs = np.argsort(inv, kind="stable")  # pairs grouped by source
+        first = np.searchsorted(inv[pairs], np.arange(len(sources) + 1))
+        block = block.ravel()[order]
+        cuts = np.flatnonzero(np.diff(block)) + 1
+        for run in np.split(order, cuts):
+            for lo in range(0, len(run), chunk):
+                ss = run[lo:lo + chunk]
+                lim = float(reach[ss].max())
+                r = self._reach_cells(lim)
+                ids = self._window(off[ss].min(axis=0) - r, off[ss].max(axis=0) + r)
+                d = np.atleast_2d(self._dijkstra(ids, sources[ss], lim))
+                mine = np.concatenate([pairs[first[k]:first[k + 1]] for k in ss])
+                srt = np.argsort(sources[ss])  # the rows of d, looked up by source
+                row = srt[np.searchsorted(sources[ss][srt], src[mine])]
+                col, inside = self._local(ids, dst[mine])
+                got = np.where(inside, d[row, col], np.inf)
+                out[mine] = np.where(got <= limit[mine] + 1e-9, got, np.inf)
+        return out
+
+    def search(self, src_node: int, dst_node: int, limit: float = np.inf):
+        """Shortest configuration-graph path; None when there is none. ``limit`` [kg m]: the
+        path is first looked for on the window of the map that cost can reach, then on the
+        whole graph."""
+        nodes = None
+        if np.isfinite(limit):
+            o = self.node_off[src_node]
+            r = self._reach_cells(limit)
+            nodes = self._path(self._window(o - r, o + r), src_node, dst_node, limit)
+        if nodes is None:
+            nodes = self._path(None, src_node, dst_node, np.inf)
+        if nodes is None:
+            return None
         parts = []
         n = self.n_nodes
         for u, v in zip(nodes[:-1], nodes[1:], strict=True):
@@ -437,6 +288,20 @@ class MoveGraph:
                     parts.append(Part("drive", qs, q1, p.src // 4, p.src // 4))
         return self._finish(self._straighten(parts), "search")
 
+    def _path(self, ids, src_node: int, dst_node: int, limit: float) -> list[int] | None:
+        """Global nodes of the shortest path on the window ``ids`` (None: whole graph)."""
+        (s, t), inside = self._local(ids, [src_node, dst_node])
+        if not inside.all():
+            return None
+        dist, pred = self._dijkstra(ids, src_node, limit, predecessors=True)
+        if not np.isfinite(dist[t]):
+            return None
+        nodes = [int(t)]
+        while nodes[-1] != s:
+            nodes.append(int(pred[nodes[-1]]))
+        local = np.array(nodes[::-1])
+        return (local if ids is None else ids[local]).tolist()
+
     def _straighten(self, parts):
         """Replace runs of drives by the farthest straight drive that is clear."""
         out, i = [], 0
@@ -449,29 +314,26 @@ class MoveGraph:
             while j + 1 < len(parts) and parts[j + 1].kind == "drive":
                 j += 1
             while i <= j:
-                ends = np.array([parts[e].q_to for e in range(j, i, -1)])
-                starts = np.repeat(parts[i].q_from[None], len(ends), axis=0)
-                clear = self.drives_clear(starts, ends) if len(ends) else np.zeros(0, bool)
-                e = j - int(np.argmax(clear)) if clear.any() else i
+                e = self._farthest_clear(parts, i, j)
                 out.append(Part("drive", parts[i].q_from, parts[e].q_to, parts[i].morph_from,
                                 parts[i].morph_to))
                 i = e + 1
         return out
 
+    def _farthest_clear(self, parts, i: int, j: int) -> int:
+        """The largest e in [i, j] whose straight drive parts[i] -> parts[e] is clear (e = i,
+        one primitive, always is). Clearance is not monotone in e: every candidate is checked,
+        in one call."""
+        es = np.arange(j, i, -1)
+        if len(es) == 0:
+            return i
+        ends = np.array([parts[e].q_to for e in es])
+        clear = self.drives_clear(np.repeat(parts[i].q_from[None], len(es), axis=0), ends)
+        return int(es[np.argmax(clear)]) if clear.any() else i
+
     # ------------------------------------------------------------------ pricing
     def _finish(self, parts, method) -> MovePlan:
-        tr = tf = ori = 0.0
-        driven = 0.0
-        for p in parts:
-            if p.kind == "drive":
-                d = float(np.hypot(*(p.q_to[:2] - p.q_from[:2])))
-                driven += d
-                tr += self.mass * d * self.cell
-            elif p.kind == "swing":
-                tf += float(self.model.transformation[p.morph_from, p.morph_to])
-            else:
-                ori += float(self.model.orientation[p.morph_from]) * abs(p.q_to[2] - p.q_from[2])
-        return MovePlan(tuple(parts), method, (tr, tf, ori), driven, _segments(parts))
+        return price_parts(parts, self.mass, self.cell, self.model, method)
 
     def lower_bound(self, ms, xs, hs, mg, xg, hg) -> np.ndarray:
         """A lower bound [kg m] of any move's cost: mass x pose-point distance (poses in cell
@@ -484,65 +346,18 @@ class MoveGraph:
                 + float(self.model.orientation.min()) * dpsi)
 
     def _tpath(self) -> np.ndarray:
-        k = len(self.servo)
-        t = np.zeros((k, k))
-        for (a, b), path in self.lat.shape_path.items():
-            t[a, b] = sum(self.model.transformation[u, v] for u, v in zip(path[:-1], path[1:],
-                                                                          strict=True))
-        return t
+        """(5, 5) cost [kg m] of the swings along each shape path."""
+        if self._tpath_table is None:
+            k = len(self.servo)
+            t = np.zeros((k, k))
+            for (a, b), path in self.lat.shape_path.items():
+                t[a, b] = sum(self.model.transformation[u, v]
+                              for u, v in zip(path[:-1], path[1:], strict=True))
+            self._tpath_table = t
+        return self._tpath_table
 
     def world(self, q: np.ndarray) -> np.ndarray:
         """Pose(s) in cell units -> world metres."""
         q = np.array(q, dtype=float)
         q[..., :2] = q[..., :2] * self.cell + self.origin
         return q
-
-    def clearances_m(self, moves) -> np.ndarray:
-        """:meth:`clearance_m` of many moves at once."""
-        from htetran_opt.motion.sweep import part_hulls
-
-        hulls, owner = [], []
-        for k, mv in enumerate(moves):
-            for p in mv.parts:
-                h = part_hulls(p.q_from, p.q_to)
-                hulls.append(h)
-                owner.append(np.full(len(h), k))
-        if not hulls:
-            return np.full(len(moves), 0.5 * self.cell)
-        c = self.grid.clearances(np.concatenate(hulls), np.concatenate(owner), len(moves))
-        return np.where(c > -1e-9, np.maximum(c, 0.0), c) * self.cell
-
-    def clearance_m(self, mv: MovePlan) -> float:
-        """Smallest distance [m] from the move's swept body to a blocked wedge (half a cell
-        when none is nearer)."""
-        from htetran_opt.motion.sweep import part_hulls
-
-        hulls = [part_hulls(p.q_from, p.q_to) for p in mv.parts]
-        if not hulls:
-            return 0.5 * self.cell
-        c = self.grid.clearance(np.concatenate(hulls))
-        return max(0.0, c) * self.cell if c > -1e-9 else c * self.cell
-
-
-def _same_b2(config: int, morph: int):
-    b2 = _TABLE[config][1]
-    for r in range(4):
-        c = 4 * morph + r
-        if _TABLE[c][1][2] == b2[2]:
-            return c, np.array([b2[0] - _TABLE[c][1][0], b2[1] - _TABLE[c][1][1]])
-    raise AssertionError("no rotation puts B2 on that wedge")
-
-
-def _segments(parts) -> tuple:
-    """End poses of the trajectory segments: each holds at most one swing, then one spin,
-    then one drive (the order of a sequential segment's phases)."""
-    rank = {"swing": 0, "spin": 1, "drive": 2}
-    out, last = [], -1
-    for p in parts:
-        r = rank[p.kind]
-        if out and r > last:
-            out[-1] = p.q_to
-        else:
-            out.append(p.q_to)
-        last = r
-    return tuple(out)

@@ -113,7 +113,11 @@ def hull_wedges(hulls: np.ndarray) -> np.ndarray:
 
 class BlockedGrid:
     """Blocked wedges of a workspace in cell units (outside the map is blocked), with a
-    summed-area table so that hulls far from any obstacle are cleared without geometry."""
+    summed-area table so that hulls far from any obstacle are cleared without geometry, and
+    the blocked wedges listed by cell so that each hull meets only those in its box."""
+
+    #: Cells of blocked border kept around the map: wider than any hull's box reaches out.
+    PAD = 8
 
     def __init__(self, free: np.ndarray):
         self.free = np.asarray(free, dtype=bool)
@@ -122,6 +126,13 @@ class BlockedGrid:
         blocked_cell = (~self.free).any(axis=2).astype(np.int64)
         self.sat = np.zeros((ny + 1, nx + 1), dtype=np.int64)
         self.sat[1:, 1:] = blocked_cell.cumsum(0).cumsum(1)
+        p = self.PAD
+        blocked = np.ones((ny + 2 * p, nx + 2 * p, 4), dtype=bool)
+        blocked[p:p + ny, p:p + nx] = ~self.free
+        cy, cx, d = np.nonzero(blocked)  # row-major: sorted by (y, x)
+        self._width = nx + 2 * p
+        self._key = cy * self._width + cx
+        self._wedges = np.stack([cx - p, cy - p, d], axis=1)
 
     def _any_blocked(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """(p,) True where cells lo..hi (inclusive) hold a blocked wedge or leave the map."""
@@ -132,38 +143,61 @@ class BlockedGrid:
         count = s[y1, x1] - s[y0, x1] - s[y1, x0] + s[y0, x0]
         return out | (count > 0)
 
+    def _pairs(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(box index, wedge row of ``_wedges``) of every blocked wedge in the cells lo..hi
+        (inclusive) of each box, found row by row in the sorted wedge list (boxes are clipped
+        to the blocked border: a body reaching past it overlaps the border's wedges)."""
+        p = self.PAD
+        top = np.array([self._width - 1, self.ny + 2 * p - 1])
+        lo = np.clip(lo + p, 0, top)
+        hi = np.clip(hi + p, 0, top)
+        rows = np.maximum(hi[:, 1] - lo[:, 1] + 1, 0)
+        box = np.repeat(np.arange(len(lo)), rows)
+        first = np.repeat(np.cumsum(rows) - rows, rows)
+        y = lo[box, 1] + np.arange(len(box)) - first
+        a = np.searchsorted(self._key, y * self._width + lo[box, 0], "left")
+        b = np.searchsorted(self._key, y * self._width + hi[box, 0], "right")
+        count = b - a
+        start = np.repeat(np.cumsum(count) - count, count)
+        return np.repeat(box, count), np.repeat(a, count) + np.arange(int(count.sum())) - start
+
     def hulls_hit(self, hulls: np.ndarray, eps: float = OVERLAP_EPS) -> np.ndarray:
         """(p,) True where hull p (6 points, cell units) enters a blocked wedge."""
+        return self.groups_hit(hulls, np.arange(len(hulls)), len(hulls), eps)
+
+    def groups_hit(self, hulls: np.ndarray, group: np.ndarray, n: int,
+                   eps: float = OVERLAP_EPS, chunk: int = 50_000) -> np.ndarray:
+        """(n,) True where some hull of group g (hull i is in ``group[i]``) enters a blocked
+        wedge by more than ``eps`` cells. A group's pairs (hull, blocked wedge in its box) are
+        tested a few at a time, and no more of them once one enters."""
         hulls = np.asarray(hulls, dtype=float)
-        p = len(hulls)
-        hit = np.zeros(p, dtype=bool)
-        if p == 0:
+        hit = np.zeros(n, dtype=bool)
+        if len(hulls) == 0:
             return hit
         lo = np.floor(hulls.min(axis=1)).astype(np.int64)
         hi = np.floor(hulls.max(axis=1) - 1e-12).astype(np.int64)
         near = np.flatnonzero(self._any_blocked(lo, hi))
         if len(near) == 0:
             return hit
-        lo, hi, hu = lo[near], hi[near], hulls[near]
-        span = (hi - lo).max(axis=0) + 1
-        for dx in range(int(span[0])):
-            for dy in range(int(span[1])):
-                cx, cy = lo[:, 0] + dx, lo[:, 1] + dy
-                use = (cx <= hi[:, 0]) & (cy <= hi[:, 1]) & ~hit[near]
-                if not use.any():
-                    continue
-                inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
-                for d in range(4):
-                    blocked = np.ones(len(cx), dtype=bool)
-                    blocked[inside] = ~self.free[cy[inside], cx[inside], d]
-                    sel = np.flatnonzero(use & blocked)
-                    if len(sel) == 0:
-                        continue
-                    tri = wedge_vertices(np.stack([cx[sel], cy[sel], np.full(len(sel), d)], 1),
-                                         1.0, (0.0, 0.0))
-                    dep = _sat_depth(hu[sel], tri)
-                    hit[near[sel[dep > eps]]] = True
-                    use &= ~hit[near]
+        hu, grp = hulls[near], np.asarray(group)[near]
+        h, w = self._pairs(lo[near], hi[near])
+        tri = wedge_vertices(self._wedges[w], 1.0, (0.0, 0.0))
+        # boxes first (x and y are separating axes too)
+        box = ((hu.max(1)[h] - tri.min(1) > eps) & (tri.max(1) - hu.min(1)[h] > eps)).all(1)
+        h, tri = h[box], tri[box]
+        order = np.argsort(grp[h], kind="stable")
+        h, tri = h[order], tri[order]
+        g = grp[h]
+        start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
+        rank = np.arange(len(g)) - np.repeat(start, np.diff(np.r_[start, len(g)]))
+        lo_rank = 0
+        for hi_rank in (4, 16, 64, np.inf):
+            sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~hit[g])
+            for k in range(0, len(sel), chunk):
+                part = sel[k:k + chunk]
+                dep = _sat_depth(hu[h[part]], tri[part])
+                hit[g[part[dep > eps]]] = True
+            lo_rank = hi_rank
         return hit
 
     def clearance(self, hulls: np.ndarray, cap: float = 0.5) -> float:
@@ -185,33 +219,41 @@ class BlockedGrid:
         near = np.flatnonzero(self._any_blocked(lo, hi))
         if len(near) == 0:
             return out
-        lo, hi, hu, own = lo[near], hi[near], hulls[near], np.asarray(owner)[near]
-        span = (hi - lo).max(axis=0) + 1
-        hs, ws = [], []
-        for dx in range(int(span[0])):
-            for dy in range(int(span[1])):
-                cx, cy = lo[:, 0] + dx, lo[:, 1] + dy
-                use = (cx <= hi[:, 0]) & (cy <= hi[:, 1])
-                inside = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
-                for d in range(4):
-                    blocked = np.ones(len(cx), dtype=bool)
-                    blocked[inside] = ~self.free[cy[inside], cx[inside], d]
-                    sel = np.flatnonzero(use & blocked)
-                    hs.append(sel)
-                    ws.append(np.stack([cx[sel], cy[sel], np.full(len(sel), d)], 1))
-        h = np.concatenate(hs)
+        hu, own = hulls[near], np.asarray(owner)[near]
+        h, w = self._pairs(lo[near], hi[near])
         if len(h) == 0:
             return out
-        w = np.concatenate(ws)
-        tri = wedge_vertices(w, 1.0, (0.0, 0.0))
-        # boxes farther apart than cap cannot be nearer than cap
-        gap = np.maximum(tri.min(1) - hu[h].max(1), hu[h].min(1) - tri.max(1)).max(1)
-        keep = gap < cap
-        h, tri = h[keep], tri[keep]
-        for start in range(0, len(h), 20_000):
-            sl = slice(start, start + 20_000)
-            np.minimum.at(out, own[h[sl]], _pair_distance(hu[h[sl]], tri[sl]))
-        return np.minimum(out, cap)
+        tri = wedge_vertices(self._wedges[w], 1.0, (0.0, 0.0))
+        near = group_min_distance(hu, tri, h, np.arange(len(h)), own[h], n, cap)
+        return np.minimum(out, near)
+
+
+def group_min_distance(hulls: np.ndarray, tris: np.ndarray, hi: np.ndarray, ti: np.ndarray,
+                       group: np.ndarray, n: int, cap: float, chunk: int = 20_000) -> np.ndarray:
+    """(n,) per group g the smallest :func:`_pair_distance` of the pairs (hulls[hi[k]],
+    tris[ti[k]]) with group[k] == g, at most ``cap``. Exact, with pairs pruned first: a pair
+    whose boxes lie farther apart than ``cap``, or than the nearest vertex pair of its group
+    (an upper bound of the group's distance), cannot be the nearest."""
+    out = np.full(n, float(cap))
+    if len(hi) == 0:
+        return out
+    h_lo, h_hi = hulls.min(1), hulls.max(1)
+    t_lo, t_hi = tris.min(1), tris.max(1)
+    gap = np.maximum(np.maximum(t_lo[ti] - h_hi[hi], h_lo[hi] - t_hi[ti]), 0.0)
+    lb = np.sqrt((gap * gap).sum(1))
+    keep = np.flatnonzero(lb < cap)
+    hi, ti, group, lb = hi[keep], ti[keep], group[keep], lb[keep]
+    ub = np.full(n, float(cap))
+    for start in range(0, len(hi), chunk):
+        sl = slice(start, start + chunk)
+        d = hulls[hi[sl]][:, :, None, :] - tris[ti[sl]][:, None, :, :]
+        np.minimum.at(ub, group[sl], np.sqrt((d * d).sum(-1)).min(axis=(1, 2)))
+    keep = np.flatnonzero(lb <= ub[group] + 1e-12)
+    hi, ti, group = hi[keep], ti[keep], group[keep]
+    for start in range(0, len(hi), chunk):
+        sl = slice(start, start + chunk)
+        np.minimum.at(out, group[sl], _pair_distance(hulls[hi[sl]], tris[ti[sl]]))
+    return np.minimum(out, cap)
 
 
 _PAIRS = np.array([(i, j) for i in range(6) for j in range(i + 1, 6)])
@@ -240,5 +282,5 @@ def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
     return np.sqrt((d * d).sum(-1)).min(axis=(1, 2)) if len(points) else np.zeros(0)
 
 
-__all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "hull_wedges",
-           "part_hulls", "placement_pose", "placement_triangles"]
+__all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "group_min_distance",
+           "hull_wedges", "part_hulls", "placement_pose", "placement_triangles"]

@@ -20,11 +20,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra
-from scipy.spatial import cKDTree
 
 from htetran_opt.errors import HtetranError
 from htetran_opt.motion.moves import MoveGraph, MovePlan, tile_configs
+from htetran_opt.planning.travel import nearest
 from htetran_opt.tiling.model import Tiling
 
 #: Searched pairs cost at most this many times their lower bound (plus SEARCH_SLACK) when
@@ -110,58 +109,47 @@ class MovePricer:
 
     def near_costs(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(m,) planned cost of moves a[i] -> b[i]: direct where clear, else the lattice
-        search's distance within SEARCH_FACTOR x the lower bound (+ slack), else that limit."""
+        search's distance within SEARCH_FACTOR x the lower bound (+ slack), else that limit.
+        The searches are bounded Dijkstra runs on the windows of the map those limits can
+        reach (:meth:`MoveGraph.distances`), so their work does not grow with the map."""
         n = self.nodes
         cost = self.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
         todo = np.flatnonzero(~np.isfinite(cost))
         if len(todo) == 0:
             return cost
-        lb = self.lower_bound(a[todo], b[todo])
-        limit = SEARCH_FACTOR * lb + SEARCH_SLACK
-        srcs = a[todo]
-        uniq = np.unique(srcs)
-        for lo in range(0, len(uniq), 32):  # one Dijkstra call per batch of sources
-            chunk = uniq[lo:lo + 32]
-            mine = np.isin(srcs, chunk)
-            d = dijkstra(self.g.graph, directed=True, indices=n.node[chunk],
-                         limit=float(limit[mine].max()))
-            sel = np.flatnonzero(mine)
-            row = np.searchsorted(chunk, srcs[sel])
-            got = d[row, n.node[b[todo[sel]]]]
-            ok = np.isfinite(got) & (got <= limit[sel] + 1e-9)
-            cost[todo[sel]] = np.where(ok, got, limit[sel])
+        limit = SEARCH_FACTOR * self.lower_bound(a[todo], b[todo]) + SEARCH_SLACK
+        got = self.g.distances(n.node[a[todo]], n.node[b[todo]], limit)
+        cost[todo] = np.where(np.isfinite(got), got, limit)
         return cost
 
     def plan_many(self, pairs) -> list[MovePlan]:
         """:meth:`plan` of many moves: the direct ones found vectorised, the rest searched."""
         pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         todo = [k for k, (i, j) in enumerate(pairs.tolist()) if (i, j) not in self._cache]
+        searched = set()
         if todo:
             a, b = pairs[todo, 0], pairs[todo, 1]
             n = self.nodes
             _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
                                                    n.offset[b], choice=True)
-            for i, j, v, q in zip(a, b, var, quarters, strict=True):
+            for i, j, v, q in zip(a.tolist(), b.tolist(), var, quarters, strict=True):
                 if v >= 0:
-                    self._cache[(int(i), int(j))] = self.g.direct_known(
+                    self._cache[(i, j)] = self.g.direct_known(
                         int(v), int(q), int(n.config[i]), n.offset[i], int(n.config[j]),
                         n.offset[j])
-        return [self.plan(int(i), int(j)) for i, j in pairs.tolist()]
+                else:
+                    searched.add((i, j))
+        return [self.plan(i, j, direct=(i, j) not in searched) for i, j in pairs.tolist()]
 
     def dense(self, k: int = 24) -> np.ndarray:
         """(n, n) matrix: planned costs of the k nearest, lower bounds elsewhere."""
         n = len(self.tiles)
-        xy = self.tiles.xy
         a = np.repeat(np.arange(n), n)
         b = np.tile(np.arange(n), n)
         m = self.lower_bound(a, b).reshape(n, n)
-        kk = min(k, n - 1)
-        if kk > 0:
-            _, near = cKDTree(xy).query(xy, k=kk + 1)
-            a = np.repeat(np.arange(n), near.shape[1])
-            b = np.asarray(near).ravel()
-            keep = a != b
-            a, b = a[keep], b[keep]
+        nb = nearest(self.tiles.xy, k)
+        if nb.shape[1] > 0:
+            a, b = np.repeat(np.arange(n), nb.shape[1]), nb.ravel()
             m[a, b] = np.maximum(self.near_costs(a, b), m[a, b])
         np.fill_diagonal(m, 0.0)
         return m
@@ -169,23 +157,20 @@ class MovePricer:
     def candidates(self, k: int = 16) -> tuple[np.ndarray, np.ndarray]:
         """(n, k) nearest tiles and their planned costs (sparse problems)."""
         n = len(self.tiles)
-        kk = min(k, n - 1)
-        _, near = cKDTree(self.tiles.xy).query(self.tiles.xy, k=kk + 1)
-        near = np.asarray(near).reshape(n, kk + 1)
-        mask = near != np.arange(n)[:, None]
-        mask &= np.cumsum(mask, axis=1) <= kk
-        nb = near[mask].reshape(n, kk)
-        a = np.repeat(np.arange(n), kk)
+        nb = nearest(self.tiles.xy, k)
+        a = np.repeat(np.arange(n), nb.shape[1])
         cost = np.maximum(self.near_costs(a, nb.ravel()), self.lower_bound(a, nb.ravel()))
-        return nb, cost.reshape(n, kk)
+        return nb, cost.reshape(nb.shape)
 
-    def plan(self, i: int, j: int) -> MovePlan:
-        """The move i -> j exactly: direct if clear, else the lattice search (unbounded)."""
+    def plan(self, i: int, j: int, direct: bool = True) -> MovePlan:
+        """The move i -> j exactly: direct if clear, else the lattice search (unbounded).
+        ``direct`` False: no direct move is clear (known already), search at once."""
         key = (int(i), int(j))
         if key in self._cache:
             return self._cache[key]
         n = self.nodes
-        mv = self.g.direct(int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
+        mv = (self.g.direct(int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
+              if direct else None)
         if mv is None:
             lb = float(self.lower_bound([i], [j])[0])
             mv = self.g.search(int(n.node[i]), int(n.node[j]),

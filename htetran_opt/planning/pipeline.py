@@ -28,7 +28,7 @@ from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL
 )
 from htetran_opt.planning.poses import alternatives, best_configs
 from htetran_opt.planning.run_tours import refine_result
-from htetran_opt.planning.sparse_costs import sparse_problem
+from htetran_opt.planning.sparse_costs import ListedPairs, sparse_problem
 from htetran_opt.planning.travel import (
     polyline_length,
     route_moves,
@@ -115,16 +115,11 @@ def region_problem(ws: Workspace, tiles: Tiles, index: np.ndarray, model: Energy
     if pricer is not None:
         if len(index) > DENSE_MAX_TILES:
             nb, cost = pricer.candidates()
-            n = len(index)
-            keys = (np.arange(n)[:, None] * n + nb).ravel()
-            order = np.argsort(keys)
-            keys, listed = keys[order], cost.ravel()[order]
+            listed = ListedPairs(nb, cost)
 
             def pair_cost(src, dst):
                 # listed arcs at their planned cost, any other at its lower bound
-                key = np.asarray(src) * n + np.asarray(dst)
-                pos = np.clip(np.searchsorted(keys, key), 0, len(keys) - 1)
-                return np.where(keys[pos] == key, listed[pos], pricer.lower_bound(src, dst))
+                return listed.get(src, dst, pricer.lower_bound(src, dst))
 
             return solvers.SparseProblem(nb, cost, pair_cost, closed=closed,
                                          features=sub.features(), name=name), None
@@ -354,6 +349,7 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
         log.info("region %d: %d tiles toured by %s: %s, cost %.6g, %.2f s", r, len(index),
                  result.solver, result.status.value, result.cost, result.wall_time_s)
+        step(f"moves region {r}")
         t1 = time.perf_counter()
         if (travel == "geodesic" and isinstance(problem, solvers.Problem)
                 and getattr(params, "objective", "cost-weight") == "cost-weight"):

@@ -12,41 +12,48 @@ import numpy as np
 
 import solvers
 from htetran_opt.model.energy import EnergyModel
-from htetran_opt.planning.travel import SparseTravel, sparse_travel
+from htetran_opt.planning.travel import SparseTravel, nearest, sparse_travel
 from htetran_opt.tiling.waypoints import Tiles
+
+
+class ListedPairs:
+    """Values of the listed moves ``i -> nb[i, c]`` of a sparse problem, looked up by pair."""
+
+    def __init__(self, nb: np.ndarray, values: np.ndarray):
+        n = len(nb)
+        keys = (np.arange(n)[:, None] * n + nb).ravel()
+        order = np.argsort(keys)
+        self.n, self.keys, self.values = n, keys[order], np.asarray(values).ravel()[order]
+
+    def get(self, src, dst, default):
+        """(m,) the listed value of each move src[i] -> dst[i], ``default`` (a value or an
+        (m,) array) where the move is not listed."""
+        key = np.asarray(src) * self.n + np.asarray(dst)
+        if len(self.keys) == 0:
+            return np.broadcast_to(np.asarray(default, dtype=float), key.shape).copy()
+        pos = np.clip(np.searchsorted(self.keys, key), 0, len(self.keys) - 1)
+        return np.where(self.keys[pos] == key, self.values[pos], default)
 
 
 def sparse_problem(ws, sub: Tiles, model: EnergyModel, closed: bool, name: str, *,
                    travel: str = "geodesic", k: int = 16, graph=None):
     """(``solvers.SparseProblem``, travel or None) for the tiles ``sub`` of one region."""
-    n = len(sub)
     if travel == "geodesic":
         tr = sparse_travel(ws, sub.xy, sub.blocks, k=k, graph=graph)
         nb, factor = tr.neighbours, tr.factor
     else:
-        from scipy.spatial import cKDTree
-
-        kk = min(k, n - 1)
-        _, near = cKDTree(sub.xy).query(sub.xy, k=kk + 1)
-        nb = np.array([[j for j in row if j != i][:kk] for i, row in enumerate(near)])
+        nb = nearest(sub.xy, k)
         factor, tr = np.ones(nb.shape), None
-    keys = (np.arange(n)[:, None] * n + nb).ravel()
-    order = np.argsort(keys)
-    keys_sorted, factor_sorted = keys[order], factor.ravel()[order]
-
-    def pair_factor(src, dst):
-        key = np.asarray(src) * n + np.asarray(dst)
-        pos = np.clip(np.searchsorted(keys_sorted, key), 0, len(keys_sorted) - 1)
-        return np.where(keys_sorted[pos] == key, factor_sorted[pos], 1.0)
+    listed = ListedPairs(nb, factor)
 
     def pair_cost(src, dst):
-        return model.terms(sub, src, dst, pair_factor(src, dst)).sum(axis=0)
+        return model.terms(sub, src, dst, listed.get(src, dst, 1.0)).sum(axis=0)
 
-    a = np.repeat(np.arange(n), nb.shape[1])
+    a = np.repeat(np.arange(len(sub)), nb.shape[1])
     cost = pair_cost(a, nb.ravel()).reshape(nb.shape)
     problem = solvers.SparseProblem(nb, cost, pair_cost, closed=closed,
                                     features=sub.features(), name=name)
     return problem, tr
 
 
-__all__ = ["SparseTravel", "sparse_problem"]
+__all__ = ["ListedPairs", "SparseTravel", "sparse_problem"]

@@ -224,6 +224,20 @@ class TravelLengths:
         return f
 
 
+def nearest(xy: np.ndarray, k: int) -> np.ndarray:
+    """(n, min(k, n - 1)) indices of each point's k nearest other points, nearest first
+    (a point's own index is left out, also where another point coincides with it)."""
+    n = len(xy)
+    kk = min(k, n - 1)
+    if kk <= 0:
+        return np.zeros((n, 0), dtype=np.int64)
+    _, near = cKDTree(xy).query(xy, k=kk + 1)
+    near = np.asarray(near).reshape(n, kk + 1)
+    mask = near != np.arange(n)[:, None]
+    mask &= np.cumsum(mask, axis=1) <= kk  # rows where the point itself was not listed
+    return near[mask].reshape(n, kk)
+
+
 def waypoint_nodes(ws: Workspace, graph: WedgeGraph, blocks: np.ndarray) -> np.ndarray:
     b2 = blocks[:, 1]
     return graph.node_of_wedge[ws.wedge_id(b2[:, 0], b2[:, 1], b2[:, 2])]
@@ -239,14 +253,10 @@ def travel_lengths(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int 
     length = straight.copy()
     exact = np.zeros((n, n), dtype=bool)
     np.fill_diagonal(exact, True)
-    kk = min(k, n - 1)
-    if kk <= 0:
+    nb = nearest(xy, k)
+    if nb.shape[1] == 0:
         return TravelLengths(length, straight, exact, graph, nodes)
-    _, near = cKDTree(xy).query(xy, k=kk + 1)
-    a = np.repeat(np.arange(n), near.shape[1])
-    b = near.ravel()
-    keep = a != b
-    a, b = a[keep], b[keep]
+    a, b = np.repeat(np.arange(n), nb.shape[1]), nb.ravel()
     clear = segments_clear(ws, xy[a], xy[b])
     exact[a[clear], b[clear]] = True
     exact[b[clear], a[clear]] = True
@@ -302,17 +312,11 @@ def sparse_travel(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int =
     n = len(xy)
     graph = WedgeGraph.build(ws) if graph is None else graph
     nodes = waypoint_nodes(ws, graph, blocks)
-    kk = min(k, n - 1)
-    _, near = cKDTree(xy).query(xy, k=kk + 1)
-    near = np.asarray(near).reshape(n, kk + 1)
-    # drop each row's own index (the nearest is itself unless points coincide)
-    mask = near != np.arange(n)[:, None]
-    mask &= np.cumsum(mask, axis=1) <= kk  # rows where the point itself was not listed
-    nb = near[mask].reshape(n, kk)
-    a = np.repeat(np.arange(n), kk)
+    nb = nearest(xy, k)
+    a = np.repeat(np.arange(n), nb.shape[1])
     b = nb.ravel()
     straight = np.linalg.norm(xy[a] - xy[b], axis=1)
-    factor = np.ones(n * kk)
+    factor = np.ones(len(a))
     blocked = ~segments_clear(ws, xy[a], xy[b])
     srcs = np.unique(a[blocked])
     for lo in range(0, len(srcs), batch):
@@ -323,4 +327,4 @@ def sparse_travel(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int =
         lengths = d[[pos[int(i)] for i in a[sel]], b[sel]]
         ok = np.isfinite(lengths) & (straight[sel] > 0)
         factor[sel[ok]] = np.maximum(1.0, lengths[ok] / straight[sel[ok]])
-    return SparseTravel(nb, factor.reshape(n, kk), graph, nodes)
+    return SparseTravel(nb, factor.reshape(nb.shape), graph, nodes)
