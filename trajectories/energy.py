@@ -17,7 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from trajectories.dofs import Y
 from trajectories.errors import TrajectoryError
+from trajectories.integrals import piece_features
 from trajectories.power import (
     DRIVE_GROUPS,
     GROUP_NAMES,
@@ -75,11 +77,12 @@ def energy(
     loads: Loads | Sequence[Loads],
     model: PowerModel | None = None,
     *,
-    rate_hz: float = 100.0,
+    rate_hz: float | None = 100.0,
 ) -> EnergyReport:
     """Integrate the power model over a :class:`~trajectories.trajectory.Trajectory` (sampled
     per phase at ``rate_hz`` with both phase ends included, trapezoid rule; the time-bound
-    terms from the phase durations) or over given :class:`~trajectories.sample.Samples`
+    terms from the phase durations; ``rate_hz=None``: exactly, piece by piece in closed form,
+    :mod:`trajectories.integrals`) or over given :class:`~trajectories.sample.Samples`
     (trapezoid between consecutive samples; each interval counts for the phase of its left
     sample; idle energy covers ``t[-1] - t[0]``, which for ``Trajectory.sample`` may run up to
     one sample period past the end).
@@ -88,6 +91,8 @@ def energy(
     """
     model = PowerModel() if model is None else model
     if isinstance(source, Trajectory):
+        if rate_hz is None:
+            return _energy_trajectory(source, loads, model, None)
         return _energy_trajectory(source, loads, model, check_rate(rate_hz))
     if isinstance(source, Samples):
         return _energy_samples(source, loads, model)
@@ -199,11 +204,13 @@ def _coef_table(
     return np.stack(rows), np.stack(holds)
 
 
-def _phase_groups(dofs: Sequence[int]) -> np.ndarray:
-    """(5,) 1 for each group a phase moves (DoFs x, y -> planar, psi -> heading, h_i -> h_i)."""
-    out = np.zeros(5)
-    for d in dofs:
-        out[max(0, d - 1)] = 1.0
+def _moving_groups(phases) -> np.ndarray:
+    """(n_phases, 5) 1 for each group a phase moves (DoFs x, y -> planar, psi -> heading,
+    h_i -> h_i)."""
+    out = np.zeros((len(phases), 5))
+    for i, p in enumerate(phases):
+        for d in p.pieces:
+            out[i, max(0, d - 1)] = 1.0
     return out
 
 
@@ -219,26 +226,90 @@ def _integrate_phases(ph: np.ndarray, w: np.ndarray, kin: np.ndarray, n_ph: int)
 _CHUNK = 50_000  # samples evaluated at once by the energy integration
 
 
-def _energy_trajectory(
-    traj: Trajectory, loads: Loads | Sequence[Loads], model: PowerModel, rate: float
-) -> EnergyReport:
-    n_seg = len(traj.segments)
-    coef, hold = _coef_table(loads, n_seg, model)
+def _sampled_integrals(traj: Trajectory, rate: float) -> np.ndarray:
+    """(n_phases, 5, N_FEATURES) feature integrals on the per-phase sample grid."""
     t, ph, w = _phase_grid(traj, rate)
-    phases = traj.phases
-    ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
-    durations = np.array([p.duration for p in phases])
+    n_ph = len(traj.phases)
     # in chunks of samples: the kinematics of a whole long trajectory at once took ~2 kB a
     # sample (13 GB for a slow 32-tile tour); the integrals are sums over samples
-    integ = np.zeros((len(phases), 5, N_FEATURES))
+    integ = np.zeros((n_ph, 5, N_FEATURES))
     for lo in range(0, t.size, _CHUNK):
         s = traj.evaluate(t[lo:lo + _CHUNK])
         kin = group_kinematics(s.qd, s.qdd)
-        integ += _integrate_phases(ph[lo:lo + _CHUNK], w[lo:lo + _CHUNK], kin, len(phases))
+        integ += _integrate_phases(ph[lo:lo + _CHUNK], w[lo:lo + _CHUNK], kin, n_ph)
+    return integ
+
+
+def _exact_integrals(phases) -> np.ndarray:
+    """(n_phases, 5, N_FEATURES) feature integrals piece by piece in closed form. The planar
+    group moves along the phase's straight line: its rate is the path rate, x's and y's
+    pieces (which share their instants) projected on the line's direction."""
+    integ = np.zeros((len(phases), 5, N_FEATURES))
+    pcs, ph_of, dof_of = [], [], []
+    for i, ph in enumerate(phases):
+        for dof, pc in ph.pieces.items():
+            pcs.append(pc)
+            ph_of.append(i)
+            dof_of.append(dof)
+    if not pcs:
+        return integ
+    ph_of, dof_of = np.array(ph_of), np.array(dof_of)
+    count = np.array([pc.shape[1] for pc in pcs])
+    big = np.concatenate(pcs, axis=1)
+    first = np.concatenate(([0], np.cumsum(count)[:-1]))
+    entry = np.repeat(np.arange(count.size), count)
+    col = np.arange(big.shape[1])
+    # x and y: scaled by the line's direction and folded onto the phase's first of the two
+    planar = dof_of <= Y
+    scale = np.ones(count.size)
+    target = col.copy()
+    if planar.any():
+        d = np.array([(phases[i].q_to - phases[i].q_from)[:2] for i in ph_of[planar]])
+        scale[planar] = d[np.arange(d.shape[0]), dof_of[planar]] / np.hypot(d[:, 0], d[:, 1])
+        lead = np.flatnonzero(planar)
+        # y after x of the same phase folds onto x's columns
+        fold = lead[1:][ph_of[lead[1:]] == ph_of[lead[:-1]]]
+        host = np.zeros(count.size, dtype=np.int64)
+        host[fold] = fold - 1
+        moved = np.isin(entry, fold)
+        target[moved] = col[moved] - first[entry[moved]] + first[host[entry[moved]]]
+    w = scale[entry]
+    v = np.bincount(target, weights=w * big[2], minlength=col.size)
+    acc = np.bincount(target, weights=w * big[3], minlength=col.size)
+    jerk = np.bincount(target, weights=w * big[4], minlength=col.size)
+    # the pieces that carry a group: every column but an entry's last (its end state) and
+    # but the columns folded away
+    last = first + count - 1
+    keep = np.ones(col.size, dtype=bool)
+    keep[last] = False
+    keep &= target == col
+    idx = np.flatnonzero(keep)
+    h = big[0, idx + 1] - big[0, idx]
+    feats = piece_features(v[idx], acc[idx], jerk[idx], h)
+    group = np.where(dof_of <= Y, 0, dof_of - 1)[entry[idx]]
+    slot = ph_of[entry[idx]] * 5 + group
+    for f in range(4):
+        integ[:, :, f] = np.bincount(slot, weights=feats[:, f],
+                                     minlength=integ.shape[0] * 5).reshape(-1, 5)
+    return integ
+
+
+def _energy_trajectory(
+    traj: Trajectory, loads: Loads | Sequence[Loads], model: PowerModel, rate: float | None
+) -> EnergyReport:
+    n_seg = len(traj.segments)
+    coef, hold = _coef_table(loads, n_seg, model)
+    phases = traj.phases
+    ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
+    durations = np.array([p.duration for p in phases])
+    if rate is None:
+        integ = _exact_integrals(phases)
+    else:
+        integ = _sampled_integrals(traj, rate)
     # the time a group moves comes from the phases themselves: a sampled indicator would miss
     # half a sample period at each end
     if len(phases):
-        integ[:, :, 4] = np.stack([_phase_groups(p.dofs) for p in phases]) * durations[:, None]
+        integ[:, :, 4] = _moving_groups(phases) * durations[:, None]
     return _aggregate(
         tuple(p.kind for p in phases),
         durations,
