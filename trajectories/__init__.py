@@ -59,11 +59,12 @@ phase_kinds, rate_hz``.
 
 Energy: ``energy(trajectory_or_samples, loads, model=None, *, rate_hz=100.0) ->
 EnergyReport`` (a trajectory is sampled per phase at ``rate_hz``; ``rate_hz=None`` integrates
-it exactly, piece by piece in closed form, :mod:`trajectories.integrals`, ~20x faster) with ``time_s, energy_J, translation_J, transformation_J, orientation_J,
-idle_J, rolling_J, inertial_J, copper_J, segment_time_s, segment_energy_J`` (and the property
-``motion_J``); the three category fields sum to ``energy_J`` and include idle energy. ``loads``
-is a :class:`Loads` (all segments) or one per segment: for each DoF group the
-(mass_kg, lever_m) pairs it moves (see :mod:`trajectories.power`).
+it exactly, piece by piece in closed form, :mod:`trajectories.integrals`, ~20x faster) with
+``time_s, energy_J, translation_J, transformation_J, orientation_J, idle_J, rolling_J,
+inertial_J, copper_J, segment_time_s, segment_energy_J`` (and the property ``motion_J``); the
+three category fields sum to ``energy_J`` and include idle energy. ``loads`` is a
+:class:`Loads` (all segments) or one per segment: for each DoF group the (mass_kg, lever_m)
+pairs it moves (see :mod:`trajectories.power`).
 
 Optimal control: :func:`trajectories.ocp.solve_segment` (minimum time, or minimum energy at a
 fixed ``duration`` / under a ``budget``) and :func:`trajectories.ocp.tradeoff_curve`.
@@ -72,11 +73,11 @@ Export: ``export(samples, path, format="csv"|"json"|"rosbag", *, frame_id="map")
 ``read(path, format=None) -> (Samples, frame_id)``.
 
 Modules, a strict stack (each imports only those before it, all at the top):
-``errors, dofs, batch`` (profiles in arrays), ``integrals`` (exact piece integrals) -> ``profile`` (ruckig phases), ``sample``
-(tracks, samples) -> ``runs`` (non-stop straight runs), ``power``
-(power model, loads) -> ``ocp_shooting`` (the casadi problem of phase specs) -> ``ocp``
-(segments, trade-off curve) -> ``trajectory`` (chains of segments) -> ``energy`` (the report);
-``export/`` reads ``samples`` only.
+``errors, dofs, batch`` (profiles in arrays), ``integrals`` (exact piece integrals) ->
+``profile`` (ruckig phases), ``sample`` (tracks, samples) -> ``runs`` (non-stop straight
+runs), ``power`` (power model, loads) -> ``ocp_shooting`` (the casadi problem of phase
+specs) -> ``ocp`` (segments, trade-off curve) -> ``trajectory`` (chains of segments) ->
+``energy`` (the report); ``export/`` reads ``samples`` only.
 
 Every bad input raises :class:`TrajectoryError` (a ``ValueError``) with a one-line message
 naming the field, file line or segment index.
