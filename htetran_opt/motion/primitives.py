@@ -28,7 +28,12 @@ import numpy as np
 
 from htetran_opt.model.lattice import MORPHOLOGIES, placement_table
 from htetran_opt.motion.footprint import block_vertices
-from htetran_opt.motion.sweep import hull_wedges, part_hulls, placement_pose, placement_triangles
+from htetran_opt.motion.sweep import (
+    hull_wedges_many,
+    part_hulls,
+    placement_pose,
+    placement_triangles,
+)
 
 #: Landing placements of a turn: pose point within this distance [cells] of the turn centre.
 LANDING_CELLS = 0.8
@@ -122,21 +127,22 @@ def _shape_paths(nbrs) -> dict:
 def _lattice(servo_key: tuple) -> Lattice:
     servo = np.array(servo_key, dtype=float).reshape(len(MORPHOLOGIES), 3)
     nbrs = _neighbour_shapes(servo)
-    prims, spins = [], {}
+    specs, sweeps = [], []  # each primitive or spin, and the hulls of its sweep
     for c in range(4 * len(MORPHOLOGIES)):
         m = c // 4
         q = placement_pose(c, (0, 0), servo)
         for dx, dy in DIRECTIONS:
             q1 = q.copy()
             q1[:2] += (dx, dy)
-            prims.append(Primitive("drive", c, c, (dx, dy), hull_wedges(part_hulls(q, q1))))
+            specs.append(("drive", c, c, (dx, dy), {}))
+            sweeps.append(part_hulls(q, q1))
         for m2, h in nbrs[m]:
             c2, off = _same_b2_config(c, m2)
             q1 = q.copy()
             q1[3:] = servo[m2]
             _check_pose(q1, c2, off)
-            prims.append(Primitive("swing", c, c2, off, hull_wedges(part_hulls(q, q1)),
-                                   hinge=h))
+            specs.append(("swing", c, c2, off, {"hinge": h}))
+            sweeps.append(part_hulls(q, q1))
         for k in (1, -1):
             qs = q.copy()
             qs[2] += k * math.pi / 2
@@ -150,9 +156,9 @@ def _lattice(servo_key: tuple) -> Lattice:
                     q_mid = qs.copy()
                     q_mid[:2] = ql[:2]
                     _check_pose(q_mid, c2, (ox, oy))
-                    hulls = np.concatenate([part_hulls(q, qs), part_hulls(qs, ql)])
-                    prims.append(Primitive("turn", c, c2, (ox, oy), hull_wedges(hulls),
-                                           quarter=k, landing=tuple(ql[:2] - q[:2])))
+                    specs.append(("turn", c, c2, (ox, oy),
+                                  {"quarter": k, "landing": tuple(ql[:2] - q[:2])}))
+                    sweeps.append(np.concatenate([part_hulls(q, qs), part_hulls(qs, ql)]))
         for k in (1, -1, 2, -2):
             qa, hulls = q.copy(), []
             for _ in range(abs(k)):
@@ -160,7 +166,17 @@ def _lattice(servo_key: tuple) -> Lattice:
                 qb[2] += math.copysign(math.pi / 2, k)
                 hulls.append(part_hulls(qa, qb))
                 qa = qb
-            spins[(c, k)] = Spin(c, k, hull_wedges(np.concatenate(hulls)))
+            specs.append(("spin", c, c, k, {}))
+            sweeps.append(np.concatenate(hulls))
+    # every sweep's wedges in one vectorised pass
+    owner = np.repeat(np.arange(len(sweeps)), [len(h) for h in sweeps])
+    wedges = hull_wedges_many(np.concatenate(sweeps), owner, len(sweeps))
+    prims, spins = [], {}
+    for (kind, c, c2, arg, extra), w in zip(specs, wedges, strict=True):
+        if kind == "spin":
+            spins[(c, arg)] = Spin(c, arg, w)
+        else:
+            prims.append(Primitive(kind, c, c2, arg, w, **extra))
     reach = max(int(np.abs(p.wedges[:, :2]).max()) for p in prims)
     reach = max(reach, max(int(np.abs(s.wedges[:, :2]).max()) for s in spins.values()))
     return Lattice(servo, tuple(prims), spins, _shape_paths(nbrs), reach)

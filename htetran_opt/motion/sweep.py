@@ -71,44 +71,46 @@ def part_hulls(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
 
 def hull_wedges(hulls: np.ndarray) -> np.ndarray:
     """(k, 3) sorted unique wedges (cx, cy, d) that the hulls overlap with positive area."""
+    return hull_wedges_many(hulls, np.zeros(len(hulls), dtype=np.int64), 1)[0]
+
+
+def hull_wedges_many(hulls: np.ndarray, owner: np.ndarray, n: int) -> list[np.ndarray]:
+    """Per owner g, the (k, 3) sorted unique wedges (cx, cy, d) that its hulls (hull i belongs
+    to ``owner[i]``) overlap with positive area: every candidate pair (hull, wedge in its box)
+    is tested until one enters, a few pairs per wedge at a time, all owners at once."""
     lo = np.floor(hulls.min(axis=1)).astype(np.int64)
     hi = np.floor(hulls.max(axis=1) - 1e-12).astype(np.int64)
-    span = (hi - lo).max(axis=0) + 1
-    hi_idx, cells = [], []
-    for dx in range(int(span[0])):
-        for dy in range(int(span[1])):
-            c = lo + (dx, dy)
-            ok = np.flatnonzero((c <= hi).all(axis=1))
-            hi_idx.append(ok)
-            cells.append(c[ok])
-    h = np.repeat(np.concatenate(hi_idx), 4)
-    c = np.repeat(np.concatenate(cells), 4, axis=0)
-    d = np.tile(np.arange(4), len(c) // 4)
-    w = np.column_stack([c, d])
+    # every (hull, wedge) of the cells in the hull's box: 4 wedges per cell
+    size = hi - lo + 1
+    count = 4 * size[:, 0] * size[:, 1]
+    h = np.repeat(np.arange(len(hulls)), count)
+    k = np.arange(len(h)) - np.repeat(np.cumsum(count) - count, count)
+    cell, d = k // 4, k % 4
+    w = np.column_stack([lo[h, 0] + cell % size[h, 0], lo[h, 1] + cell // size[h, 0], d])
     tri = wedge_vertices(w, 1.0, (0.0, 0.0))
     hh = hulls[h]
     # boxes first (x and y are separating axes too), then one wedge at a time is enough
     box = ((hh.max(1) - tri.min(1) > OVERLAP_EPS) & (tri.max(1) - hh.min(1) > OVERLAP_EPS)).all(1)
     h, w, tri, hh = h[box], w[box], tri[box], hh[box]
-    key = (w[:, 0] * 4096 + w[:, 1]) * 4 + w[:, 2]
+    own = np.asarray(owner)[h]
+    key = ((own * 4096 + (w[:, 0] + 2048)) * 4096 + (w[:, 1] + 2048)) * 4 + w[:, 2]
     order = np.argsort(key, kind="stable")
-    key, h, w, tri, hh = key[order], h[order], w[order], tri[order], hh[order]
-    found = np.zeros(len(key), dtype=bool)
-    todo = np.ones(len(key), dtype=bool)
-    for _ in range(64):  # test a few pairs per wedge per round, drop wedges once found
-        idx = np.flatnonzero(todo)
-        if len(idx) == 0:
-            break
-        first = np.ones(len(idx), dtype=bool)
-        first[1:] = key[idx[1:]] != key[idx[:-1]]
-        rank = np.arange(len(idx)) - np.maximum.accumulate(np.where(first, np.arange(len(idx)), 0))
-        take = idx[rank < 16]
-        dep = _sat_depth(hh[take], tri[take])
-        todo[take] = False
-        hit_keys = np.unique(key[take[dep > OVERLAP_EPS]])
-        found |= np.isin(key, hit_keys)
-        todo &= ~np.isin(key, hit_keys)
-    return np.unique(w[found], axis=0).reshape(-1, 3)
+    key, w, tri, hh, own = key[order], w[order], tri[order], hh[order], own[order]
+    first = np.r_[True, key[1:] != key[:-1]] if len(key) else np.zeros(0, dtype=bool)
+    start = np.flatnonzero(first)
+    group = np.cumsum(first) - 1  # the (owner, wedge) of each pair
+    rank = np.arange(len(key)) - start[group] if len(key) else group
+    swept = np.zeros(len(start), dtype=bool)
+    lo_rank = 0
+    for hi_rank in (1, 4, 16, 64, np.inf):
+        sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~swept[group])
+        for k in range(0, len(sel), 100_000):
+            part = sel[k:k + 100_000]
+            dep = _sat_depth(hh[part], tri[part])
+            swept[group[part[dep > OVERLAP_EPS]]] = True
+        lo_rank = hi_rank
+    sw, so = w[start[swept]], own[start[swept]]
+    return [sw[so == g].reshape(-1, 3) for g in range(n)]
 
 
 class BlockedGrid:
@@ -283,4 +285,5 @@ def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "group_min_distance",
-           "hull_wedges", "part_hulls", "placement_pose", "placement_triangles"]
+           "hull_wedges", "hull_wedges_many", "part_hulls", "placement_pose",
+           "placement_triangles"]
