@@ -20,14 +20,23 @@ import numpy as np
 from numba import njit
 
 from ._ils_moves import _apply, _best_at
-from ._ils_tour import _arc, _pop, _push, _randint, _reverse, build_table, nearest_tour
+from ._ils_tour import (
+    _arc,
+    _pop,
+    _push,
+    _randint,
+    _reverse,
+    build_table,
+    nearest_tour,
+    table_insert,
+)
 from ._jit import kernel
 
-__all__ = ["build_table", "ils", "local_search", "nearest_tour"]
+__all__ = ["build_table", "ils", "local_search", "nearest_tour", "queue_nodes", "table_insert"]
 
 # solvers._jit.helper_digest("_ils_tour.py", "_ils_moves.py", "_jit.py"): update it when
 # those files change, so that numba recompiles the entry points below
-HELPER_SOURCES = "ea24918a45bb24ef"
+HELPER_SOURCES = "6555aa8df08cc82b"
 
 
 @njit
@@ -134,16 +143,21 @@ def ils(cs, t, pos, G, iv, fv, queue, inq, jour, out_nb, in_nb, pk, rs, best_t, 
     """``kicks`` rounds of kick + local search; a round that ends worse is undone."""
     m = t.shape[0]
     tol = fv[2]
+    miss = cs[4]
+    rec = miss[1]
     for _ in range(kicks):
         iv[4] = 0
         iv[5] = 0
         before = fv[0]
+        miss[1] = 0  # a kick draws again where an arc is unknown: nothing to price
         at = _kick(cs, t, pos, iv, fv, jour, queue, inq, out_nb, in_nb, pk, rs, -1)
         if at < 0:
+            miss[1] = rec
             iv[6] += 1
             continue
         for _ in range(pk[5] - 1):
             _kick(cs, t, pos, iv, fv, jour, queue, inq, out_nb, in_nb, pk, rs, pos[at])
+        miss[1] = rec
         local_search(cs, t, pos, G, iv, fv, queue, inq, jour, out_nb, in_nb, pk,
                      1 << 60, True)
         if fv[0] < fv[1] - tol:
@@ -162,3 +176,11 @@ def ils(cs, t, pos, G, iv, fv, queue, inq, jour, out_nb, in_nb, pk, rs, best_t, 
                 fv[0] = fv[1]
         iv[6] += 1
     return iv[6]
+
+
+@kernel
+def queue_nodes(queue, inq, iv, nodes):
+    """Put ``nodes`` in the queue (those not in it yet), to be looked at again."""
+    m = queue.shape[0]
+    for v in nodes:
+        _push(queue, inq, iv, m, v)

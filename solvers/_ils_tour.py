@@ -5,11 +5,12 @@ form). Every change to it is a reversal of a cyclic range of positions (``_rever
 change is undone by replaying its reversals backwards (the journal ``jour``) and a segment
 move is three reversals (``_swap_blocks``).
 
-Arc costs come from ``cs = (D, keys, vals, meta)``: a dense matrix when ``meta[0] == 1``,
+Arc costs come from ``cs = (D, keys, vals, meta, miss)``: a dense matrix when ``meta[0] == 1``,
 else an open-addressing hash table of the arcs a sparse problem may use (keys ``i * m + j``,
 -1 in empty slots; ``build_table``), with ``meta = [dense, m, mask, dummy, zero_column]``:
 arcs at the dummy node and into the zero column cost 0 (the sparse closed form). A missing
-arc costs inf, so a move that needs one is never taken.
+arc costs inf, so a move that needs one is not taken then; while ``miss[1] == 1`` its key is
+noted in ``miss`` (``_missed``), so that the caller prices it and looks again.
 
 ``iv`` (int64): [prefix valid up to, queue head, queue tail, queue count, journal length,
 journal overflowed, kicks done, moves done]. ``G`` holds prefix sums of (backward - forward)
@@ -17,7 +18,7 @@ arc costs along the tour, valid up to position ``iv[0]`` (``_revcost``). The que
 look at (don't-look bits: ``inq``) is a ring of m slots. Random numbers: xorshift64* on ``rs``
 (uint64[1]), so a seed fixes the whole run.
 
-Only the entry points (``build_table``, ``nearest_tour`` here, and those of
+Only the entry points (``build_table``, ``table_insert``, ``nearest_tour`` here, and those of
 ``solvers._ils_kernel``) are cached on disk (``solvers._jit``); the helpers are compiled into
 them.
 """
@@ -43,9 +44,16 @@ def _hash(key, mask):
 def build_table(src, dst, cost, m, bits):
     """The hash table (keys, vals) of arcs src -> dst (2**bits slots, load <= 1/2)."""
     size = 1 << bits
-    mask = size - 1
     keys = np.full(size, -1, dtype=np.int64)
     vals = np.zeros(size)
+    table_insert(keys, vals, src, dst, cost, m)
+    return keys, vals
+
+
+@kernel
+def table_insert(keys, vals, src, dst, cost, m):
+    """Add arcs src -> dst to the table (the caller keeps its load <= 1/2)."""
+    mask = keys.shape[0] - 1
     for e in range(src.shape[0]):
         key = src[e] * m + dst[e]
         h = _hash(key, mask)
@@ -74,8 +82,18 @@ def _arc(cs, i, j):
         if k == key:
             return cs[2][h]
         if k == -1:
+            _missed(cs[4], key)
             return INF
         h = (h + 1) & mask
+
+
+@njit
+def _missed(miss, key):
+    """Note an arc the table lacks (``miss`` = [count, recording, keys...]), to be priced."""
+    c = miss[0]
+    if miss[1] == 1 and c < miss.shape[0] - 2:
+        miss[2 + c] = key
+        miss[0] = c + 1
 
 
 @njit

@@ -150,10 +150,51 @@ class _State:
                       self.inq, self.jour, self.out_nb, self.in_nb, self.pk, self.rs, best_t, n)
 
 
+class _Table:
+    """A sparse problem's arc table, grown by the arcs the local search missed: after each
+    kernel call the missed arcs are priced (``pair``), added, and the nodes around them
+    queued again, so a move that needed an arc outside the table is looked at again."""
+
+    def __init__(self, keys: np.ndarray, vals: np.ndarray, n: int, m: int, pair) -> None:
+        self.keys, self.vals, self.n, self.m, self.pair = keys, vals, n, m, pair
+        self.priced = 0
+
+    def refresh(self, st: _State) -> int:
+        d, _, _, meta, miss = st.cs
+        count = int(miss[0])
+        if count == 0:
+            return 0
+        k, m = _kernel(), self.m
+        key = miss[2:2 + count]
+        miss[0] = 0
+        # with its reverse: the table stays closed under reversal, as a symmetric 2-opt move
+        # turns tour arcs round (an unknown tour arc would price a removal at -inf)
+        key = np.unique(np.concatenate([key, (key % m) * m + key // m]))
+        src, dst = key // m, key % m
+        cost = np.asarray(self.pair(src, dst), dtype=float)
+        if 2 * (self.n + key.size) > self.keys.size:  # grow to a load of at most 1/4
+            old = self.keys >= 0
+            allk = np.concatenate([self.keys[old], key])
+            allv = np.concatenate([self.vals[old], cost])
+            bits = max(4, int(math.ceil(math.log2(4 * allk.size))))
+            self.keys, self.vals = k.build_table(allk // m, allk % m, allv, m, bits)
+            meta[2] = (1 << bits) - 1
+            st.cs = (d, self.keys, self.vals, meta, miss)
+        else:
+            k.table_insert(self.keys, self.vals, src, dst, cost, m)
+        self.n += key.size
+        self.priced += key.size
+        ends = np.concatenate([src, dst])
+        p = st.pos[ends]
+        around = np.concatenate([ends, st.t[(p + 1) % m], st.t[(p - 1) % m]])
+        k.queue_nodes(st.queue, st.inq, st.iv, np.unique(around))
+        return key.size
+
+
 def _run(cs, m: int, tour: np.ndarray, out_nb, in_nb, *, symmetric: bool, dummy: int | None,
          segment_max: int, window: int, or3opt: bool, kick_swaps: int, reverse_max: int,
-         kicks: int | None, deadline,
-         rng: np.random.Generator, exact_cost) -> tuple[np.ndarray, dict]:
+         kicks: int | None, deadline, rng: np.random.Generator, exact_cost,
+         table: _Table | None = None) -> tuple[np.ndarray, dict]:
     pk = np.array([int(symmetric), -1 if dummy is None else dummy, segment_max, window,
                    int(or3opt), kick_swaps, max(2, min(reverse_max, m))], dtype=np.int64)
     start_cost = exact_cost(tour)
@@ -167,7 +208,8 @@ def _run(cs, m: int, tour: np.ndarray, out_nb, in_nb, *, symmetric: bool, dummy:
     while True:
         t0 = time.perf_counter()
         done = st.local_search(budget)
-        if st.iv[3] == 0 and done < budget:
+        priced = table.refresh(st) if table is not None else 0
+        if st.iv[3] == 0 and done < budget and not priced:
             break
         if deadline is not None:
             now = time.perf_counter()
@@ -190,6 +232,8 @@ def _run(cs, m: int, tour: np.ndarray, out_nb, in_nb, *, symmetric: bool, dummy:
             n = batch if target is None else min(batch, target - done)
             t0 = time.perf_counter()
             st.kicks(best_t, n)
+            if table is not None:
+                table.refresh(st)
             done += n
             if deadline is not None:
                 now = time.perf_counter()
@@ -203,7 +247,7 @@ def _run(cs, m: int, tour: np.ndarray, out_nb, in_nb, *, symmetric: bool, dummy:
                 batch = min(batch * 2, 4096)
     end_cost = exact_cost(best_t)
     info = {"start": start_cost, "end": end_cost, "kicks": done, "ls_moves": ls_moves,
-            "timed_out": timed_out}
+            "timed_out": timed_out, "priced": 0 if table is None else table.priced}
     return best_t, info
 
 
@@ -234,7 +278,7 @@ def ils(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generato
     out_nb = _lists(d, kk, 1)
     in_nb = _lists(d, kk, 0)
     meta = np.array([1, m, 0, -1, -1], dtype=np.int64)
-    cs = (d, np.zeros(1, dtype=np.int64), np.zeros(1), meta)
+    cs = (d, np.zeros(1, dtype=np.int64), np.zeros(1), meta, np.zeros(2, dtype=np.int64))
     best, info = _run(cs, m, tour, out_nb, in_nb, symmetric=cf.symmetric, dummy=cf.dummy,
                       segment_max=int(segment_max), window=int(window), or3opt=bool(or3opt),
                       kick_swaps=int(kick_swaps), reverse_max=int(reverse_max), kicks=kicks,
@@ -294,14 +338,19 @@ def ils_sparse(problem: SparseProblem, *, init=None, time_limit=None,
     zcol = (problem.start if (not problem.closed and problem.start is not None) else -1)
     meta = np.array([0, m, (1 << bits) - 1, -1 if cf.dummy is None else cf.dummy, zcol],
                     dtype=np.int64)
-    cs = (np.zeros((1, 1)), keys, vals, meta)
-    symmetric = bool(np.allclose(cf.pair(s_u, d_u), cf.pair(d_u, s_u), rtol=0, atol=0))
+    miss = np.zeros(2 + 4 * m + 1024, dtype=np.int64)
+    miss[1] = 1  # note the arcs the local search misses (solvers._ils_tour._missed)
+    cs = (np.zeros((1, 1)), keys, vals, meta, miss)
+    table = _Table(keys, vals, int(key.size), m, cf.pair)
+    # the table holds every arc's reverse too (key is sorted), so symmetry needs no pricing
+    rev = np.searchsorted(key, d_u * m + s_u)
+    symmetric = bool(np.array_equal(cost, cost[np.minimum(rev, key.size - 1)])
+                     and np.array_equal(key[np.minimum(rev, key.size - 1)], d_u * m + s_u))
     best, info = _run(cs, m, tour, out_nb, in_nb, symmetric=symmetric, dummy=cf.dummy,
                       segment_max=int(segment_max), window=int(window), or3opt=bool(or3opt),
                       kick_swaps=int(kick_swaps), reverse_max=int(reverse_max), kicks=kicks,
-                      deadline=deadline, rng=rng,
-                      exact_cost=cf.tour_cost)
+                      deadline=deadline, rng=rng, exact_cost=cf.tour_cost, table=table)
     status = Status.TIME_LIMIT if info["timed_out"] else Status.FEASIBLE
     return Outcome(cf.decode(best), status,
                    message=_message(note, info, f"sparse (k = {problem.k}, {key.size} arcs "
-                                                f"priced); "))
+                                                f"priced, {info['priced']} more on demand); "))

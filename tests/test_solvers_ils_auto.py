@@ -275,3 +275,23 @@ def test_lkh_parameters_by_size_and_huge_time_limit():
     big = Problem(np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)))
     r = solve(big, "lkh", runs=1, max_trials=3, time_limit=60)
     assert "no subgradient ascent" in r.message and "MAX_TRIALS 3" in r.message
+
+
+@pytest.mark.parametrize("asym", [0.0, 0.3])
+def test_ils_sparse_prices_missed_arcs_and_reaches_the_dense_local_optimum(asym):
+    """Moves that need an arc outside the sparse table are looked at again once it is
+    priced: the first local search on the same lists ends within 2 % of the dense one."""
+    rng = np.random.default_rng(11)
+    n = 600
+    xy = rng.random((n, 2)) * np.sqrt(n)
+    w = rng.random(n)
+    d = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) * (1 + asym * w[None, :])
+    p = Problem(d)
+    dense = solve(p, "ils", seed=0, kicks=0)
+    sp = SparseProblem.from_dense(p, 10)  # the lists the dense search uses, no more
+    r = solve(sp, "ils", seed=0, kicks=0)
+    assert "more on demand" in r.message
+    priced = int(r.message.split(" more on demand")[0].rsplit(" ", 1)[-1])
+    assert priced > 0
+    assert np.isfinite(r.cost) and r.cost == pytest.approx(p.cost_of(r.order), rel=1e-12)
+    assert r.cost <= 1.02 * dense.cost
