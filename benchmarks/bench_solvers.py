@@ -6,7 +6,7 @@ Two suites:
   gap to the published proven optimum.
 * energy: structured energy-like ATSP instances generated here as ANCHORS.md describes
   (0.3 m grid with holes; cost = 4 * distance + an asymmetric 5 x 5 shape-change table
-  + 0.5 * |heading change|), n = 20, 50, 100, 200, 1,000; gap to the optimum proven by
+  + 0.5 * |heading change|), n = 20, 50, 100, 150, 200, 1,000; gap to the optimum proven by
   ``exact`` where it finishes, else to the best lower bound (``solvers.bounds``); the
   generator is :func:`htetran_opt.instances.structured_atsp`, so the figures compare with
   ANCHORS.
@@ -36,6 +36,7 @@ from solvers.tsplib import load_tsplib
 
 # (label, solver, time limit, options) -- the heuristic portfolio run on every instance
 TSPLIB_RUNS = [
+    ("ils 10 s", "ils", 10.0, {}),
     ("nearest+2opt+oropt", "nearest+2opt+oropt", None, {}),
     ("lkh runs=1", "lkh", None, {"runs": 1}),
     ("lkh runs=10", "lkh", None, {"runs": 10}),
@@ -106,7 +107,9 @@ def bench_energy(sizes: list[int], lines: list[str]) -> None:
     for n in sizes:
         p = structured_atsp(n, seed=n)
         ref, ref_kind = None, ""
-        runs = [("nearest+2opt+oropt", "nearest+2opt+oropt", None, {}),
+        runs = [("auto (10 s budget)", "auto", None, {}),
+                ("ils 10 s", "ils", 10.0, {}),
+                ("nearest+2opt+oropt", "nearest+2opt+oropt", None, {}),
                 ("lkh runs=1", "lkh", None, {"runs": 1}),
                 ("ortools 1 s", "ortools", 1.0, {}),
                 ("aco 1 s", "aco", 1.0, {"iterations": 10**9}),
@@ -145,7 +148,8 @@ def main(argv=None) -> int:
     ap.add_argument("--max-n", type=int, default=1002)
     ap.add_argument("--ten-second", default="kroA100,a280,pr1002,ftv70,rbg323",
                     help="TSPLIB instances that also get the 10 s ortools/aco rows")
-    ap.add_argument("--energy", default="20,50,100,200,1000", help="energy sizes ('' for none)")
+    ap.add_argument("--energy", default="20,50,100,150,200,1000",
+                    help="energy sizes ('' for none)")
     ap.add_argument("--out", type=Path, default=None, help="write the Markdown table here")
     args = ap.parse_args(argv)
     lines = ["# Solver benchmark", "", "Command: `"

@@ -94,6 +94,10 @@ def main(argv=None) -> None:
     ap.add_argument("--ortools", type=float, default=30.0,
                     help="seconds of sparse OR-Tools after nearest+oropt at the largest n, "
                          "smallest k, first asym (0: skip)")
+    ap.add_argument("--ils", type=float, default=10.0,
+                    help="seconds of the compiled ILS on every sparse instance (0: skip); its "
+                         "solve time includes pricing its arc table and numba's start-up in "
+                         "the fresh process")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--open", action="store_true", help="open paths from node 0 (default: "
                                                         "closed tours from node 0)")
@@ -111,6 +115,9 @@ def main(argv=None) -> None:
             for k in args.ks:
                 for chain in ("nearest+oropt", "nearest+2opt+oropt"):
                     cases.append(dict(n=n, k=k, asym=asym, chain=chain, dense=False))
+                if args.ils:
+                    cases.append(dict(n=n, k=k, asym=asym, chain="ils", dense=False,
+                                      time_limit=args.ils))
             if n <= args.dense_max:
                 for chain in ("nearest+oropt", "nearest+2opt+oropt"):
                     cases.append(dict(n=n, k=None, asym=asym, chain=chain, dense=True))
