@@ -139,8 +139,8 @@ def test_weighted_objective_mixes_time_and_energy(robot):
 
 
 def test_solver_minimises_the_chosen_objective(robot):
-    # exact tours on the objective's matrix: the time tour is no slower on the time matrix
-    # than the cost-weight tour, and that matrix predicts the driven time within 10 %
+    # exact tours on the objective's matrix: the solver's time tour is no slower on the time
+    # matrix than the cost-weight tour, and the time plan drives faster
     import htetran_opt.planning.objectives as ob
 
     ws = from_text(ROOM, robot.cell_size_m, name="room")
@@ -160,13 +160,16 @@ def test_solver_minimises_the_chosen_objective(robot):
     finally:
         pl.objective_problem = real
     cost = seen["time"].cost
-    on_time = {}
-    for o, p in out.items():
-        order = list(p.tours[0].result.order)
-        on_time[o] = sum(cost[i, j] for i, j in zip(order, order[1:] + order[:1], strict=True))
-    assert on_time["time"] <= on_time["cost-weight"] * (1 + 1e-9)
-    driven = plan_motion(out["time"]).totals().report.time_s
-    assert out["time"].tours[0].result.cost == pytest.approx(driven, rel=0.10)
+    order = list(out["cost-weight"].tours[0].result.order)
+    on_time = sum(cost[i, j] for i, j in zip(order, order[1:] + order[:1], strict=True))
+    # the solver's own tour (before the re-ordering for straight runs, planning.run_tours)
+    steps = out["time"].tours[0].result.steps
+    solver_steps = [s for s in steps if s["solver"] != "runs"]
+    assert solver_steps[-1]["cost"] <= on_time * (1 + 1e-9)
+    driven = {o: plan_motion(p).totals().report.time_s for o, p in out.items()}
+    assert driven["time"] < driven["cost-weight"]
+    if len(solver_steps) == len(steps):  # not re-ordered: the matrix predicts the time
+        assert out["time"].tours[0].result.cost == pytest.approx(driven["time"], rel=0.10)
     assert out["time"].cost.total > 0  # cost weight reported beside it
 
 

@@ -76,8 +76,7 @@ def test_batch_equals_per_segment(lim, mode):
     a = build_trajectory(wp, lim, mode=mode, blend_allowed=allowed, pass_through=passing)
     b = build_trajectory(wp, lim, mode=mode, blend_allowed=allowed, pass_through=passing,
                          batch=False)
-    if mode == "sequential":
-        assert len(a.runs) >= 10  # the non-stop runs are compared too
+    assert len(a.runs) >= 10  # the non-stop runs are compared too, in either mode
     assert any(s.fallback_reason for s in a.segments) == (mode == "blended")
     _same(a, b)
 

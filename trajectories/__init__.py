@@ -40,7 +40,7 @@ batch=True) -> Trajectory``
 
 - ``pass_through``: one bool per inner waypoint: where True and the segments on both sides
   are pure translations along one line, the robot drives through it (:mod:`trajectories.runs`;
-  sequential, ``speed=1``, ruckig only).
+  either mode, ``speed=1``, ruckig only).
 - ``batch``: at ``speed=1`` with ruckig, every phase's time-optimal profile is computed in
   arrays at once (:mod:`trajectories.batch`, the same closed form ruckig's profiles have; a
   phase ruckig would synchronise in time, which that closed form does not give, is still

@@ -169,9 +169,10 @@ def chain_phases(
     ``entry_pieces`` (entries, 5, 8): each moving DoF of each phase, its pieces in the first
     ``n_pieces[entry_phase] + 1`` columns.
 
-    ``runs``: (segments, durations, axis pieces (K, 5, c), columns (K,)) of sequential
-    segments whose translation drives on without stopping (:func:`trajectories.runs.run_pieces`):
-    their translation phases take these pieces in place of rest-to-rest ones.
+    ``runs``: (segments, durations, axis pieces (K, 5, c), columns (K,)) of pure translations
+    that drive on without stopping (:func:`trajectories.runs.run_pieces`): the phase that
+    drives each (a sequential segment's translation, a blended segment's one phase) takes these
+    pieces in place of rest-to-rest ones.
     """
     n = starts.shape[0]
     blended = np.asarray(blended, dtype=bool)
@@ -204,7 +205,8 @@ def chain_phases(
     slot[act] = np.arange(act.size)
     unit = got["pieces"]
     if runs is not None and runs[0].size:
-        r_rows = first[runs[0]] + 2  # their translation phases
+        # the phase that drives each: the translation, or a blended segment's one phase
+        r_rows = first[runs[0]] + np.where(blended[runs[0]], 0, 2)
         width = max(unit.shape[2], runs[2].shape[2])
         unit = np.concatenate([unit, np.zeros((act.size, 5, width - unit.shape[2]))], axis=2)
         unit[slot[r_rows]] = runs[2]

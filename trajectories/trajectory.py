@@ -225,7 +225,7 @@ def build_trajectory(
             f"({max(n_seg - 1, 0)})"
         )
     runs = []
-    if mode == SEQUENTIAL and speed == 1.0 and method == "ruckig":
+    if speed == 1.0 and method == "ruckig":
         runs = straight_runs(poses, pass_through)
     if batch and speed == 1.0 and method == "ruckig":
         segments = _build_batch(poses, lim, mode, allowed, planner, runs)
@@ -267,7 +267,8 @@ def _build_per_segment(
             realised = _realise_ruckig(specs, planner, speed, k)
         if k in run_phases:  # the translation of a straight run, passing its inner waypoints
             dur, axis_pc = run_phases[k]
-            realised[2] = (dur, dur, to_dof_pieces(specs[2], [axis_pc]), "ruckig")
+            # the segment's last phase drives it: translation, or the blended phase
+            realised[-1] = (dur, dur, to_dof_pieces(specs[-1], [axis_pc]), "ruckig")
         phases = []
         t0 = t
         for spec, (dur, tmin, pieces, meth) in zip(specs, realised, strict=True):
