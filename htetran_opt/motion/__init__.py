@@ -3,10 +3,12 @@
 Modules: ``kinematics`` (robot -> limits, power model, poses, per-segment loads), ``footprint``
 (block triangles of a pose, the swept-footprint check), ``sweep`` (swept wedges of the parts of
 a move, blocked-wedge checks, clearance), ``primitives`` (the configuration lattice's motion
-primitives and their tabled sweeps), ``moves`` (collision-free moves between placements:
-direct motions, lattice search, pricing), ``audit`` (the independent whole-body collision
-check of timed trajectories), ``assemble`` (the trajectories of a plan, their
-segment records and report).
+primitives and their tabled sweeps), ``moves`` (collision-free moves between placements: the
+configuration graph, bounded lattice searches, pricing), ``direct`` (the two direct motions,
+checked by look-up and one drive), ``parts`` (a move's parts and segments), ``clearance``
+(a move's distance from the obstacles, tabled per primitive), ``audit`` (the independent
+whole-body collision check of timed trajectories), ``assemble`` (the trajectories of a plan,
+their segment records and report).
 May import ``trajectories``, ``htetran_opt.model`` and ``htetran_opt.errors``; plan.json is
 read and written in :mod:`htetran_opt.files`.
 """
