@@ -9,8 +9,9 @@ its status, cost, bound, time and message; the result's message says the same in
    the budget is the search's, so the first run on a machine is as good as the next ones.
 1. ``ils`` (the compiled iterated local search) from nearest neighbour, or from the given
    order: ``KICKS_PER_NODE`` x m kicks, so the same seed gives the same tour, but never past
-   its share of the budget (all of it, less a reserve for step 3, when ``exact`` is not
-   tried; a quarter, at most 2 s, when it is). A sparse problem stops here.
+   its share of the budget (all of it, less a reserve for step 3 or, without step 3, 2 %
+   (at most 1 s) for pricing the final tour, when ``exact`` is not tried; a quarter, at most
+   2 s, when it is). A sparse problem stops here.
 2. When the closed-tour form has at most ``exact_max_n`` nodes and at least ``EXACT_MIN_S`` of
    the budget is left: ``exact`` (CP-SAT) for the rest of the budget, with the ILS tour as
    its hint. Proven optimal: done, gap 0. Stopped by the budget: its proven bound is kept,
@@ -81,8 +82,8 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
         share = min(0.25 * budget, 2.0)
     elif want_bound:
         share = 0.85 * budget
-    else:
-        share = budget
+    else:  # less a reserve for pricing and decoding the final tour (a sparse one: O(m) calls)
+        share = budget - min(0.02 * budget, 1.0)
     t0 = time.perf_counter()
     run = ils_sparse if sparse else ils
     out = run(problem, init=init, time_limit=max(share - (t0 - t_start), 1e-3), rng=rng,
