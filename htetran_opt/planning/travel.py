@@ -243,17 +243,23 @@ def waypoint_nodes(ws: Workspace, graph: WedgeGraph, blocks: np.ndarray) -> np.n
     return graph.node_of_wedge[ws.wedge_id(b2[:, 0], b2[:, 1], b2[:, 2])]
 
 
+def _candidates(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, k: int,
+                graph: WedgeGraph | None):
+    """The wedge graph (built unless given), each tile's waypoint node in it, and each tile's
+    ``k`` nearest tiles."""
+    graph = WedgeGraph.build(ws) if graph is None else graph
+    return graph, waypoint_nodes(ws, graph, blocks), nearest(xy, k)
+
+
 def travel_lengths(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int = 24,
                    radius_m: float = 3.0, batch: int = 256,
                    graph: WedgeGraph | None = None) -> TravelLengths:
     n = len(xy)
-    graph = WedgeGraph.build(ws) if graph is None else graph
-    nodes = waypoint_nodes(ws, graph, blocks)
+    graph, nodes, nb = _candidates(ws, xy, blocks, k, graph)
     straight = cdist(xy, xy)
     length = straight.copy()
     exact = np.zeros((n, n), dtype=bool)
     np.fill_diagonal(exact, True)
-    nb = nearest(xy, k)
     if nb.shape[1] == 0:
         return TravelLengths(length, straight, exact, graph, nodes)
     a, b = np.repeat(np.arange(n), nb.shape[1]), nb.ravel()
@@ -310,9 +316,7 @@ def sparse_travel(ws: Workspace, xy: np.ndarray, blocks: np.ndarray, *, k: int =
                   radius_m: float = 3.0, batch: int = 256,
                   graph: WedgeGraph | None = None) -> SparseTravel:
     n = len(xy)
-    graph = WedgeGraph.build(ws) if graph is None else graph
-    nodes = waypoint_nodes(ws, graph, blocks)
-    nb = nearest(xy, k)
+    graph, nodes, nb = _candidates(ws, xy, blocks, k, graph)
     a = np.repeat(np.arange(n), nb.shape[1])
     b = nb.ravel()
     straight = np.linalg.norm(xy[a] - xy[b], axis=1)
