@@ -195,3 +195,30 @@ def test_the_cost_matrix_prices_translation_in_kg_m(office, robot):
     idx = idx[labels[pricer.nodes.node[idx[:, 0]]] == labels[pricer.nodes.node[idx[:, 1]]]]
     for (i, j), mv in zip(idx, pricer.plan_many(idx), strict=True):
         assert m[i, j] <= mv.cost + 1e-9
+
+
+def test_route_drawing_takes_each_moves_samples(robot):
+    # plan.png's route: per move the trajectory samples strictly inside the move's time span,
+    # found by slicing the sorted sample times (as a mask over all samples gives)
+    from htetran_opt.files.render import route_paths
+    from htetran_opt.motion.assemble import plan_motion
+    from htetran_opt.planning.params import PlanParams
+    from htetran_opt.planning.pipeline import plan
+
+    ws = load_map("scenario2", robot.cell_size_m)
+    p = plan(ws, robot, PlanParams(tiling="coverage"))
+    motion = plan_motion(p)
+    polys = route_paths(p, motion, rate_hz=20.0)
+    tm = motion.tours[0]
+    s = tm.trajectory.sample(20.0)
+    ends = {}
+    for rec, seg in zip(tm.records, tm.trajectory.segments, strict=True):
+        t0, t1 = ends.get((rec.src, rec.dst), (seg.t_start, seg.t_start + seg.duration))
+        ends[(rec.src, rec.dst)] = (min(t0, seg.t_start), max(t1, seg.t_start + seg.duration))
+    stops = list(p.tours[0].order) + [p.tours[0].order[0]]
+    assert len(polys[0]) == len(stops) - 1
+    for (a, b), poly in zip(zip(stops[:-1], stops[1:], strict=True), polys[0], strict=True):
+        t0, t1 = ends[(a, b)]
+        inside = s.q[(s.t > t0) & (s.t < t1), :2]
+        assert np.array_equal(poly[1:-1], inside)
+        assert np.array_equal(poly[0], p.tiles.xy[a]) and np.array_equal(poly[-1], p.tiles.xy[b])
