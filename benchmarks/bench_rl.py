@@ -45,17 +45,17 @@ BASELINES = [  # (label, solver, time limit, options)
     ("spiral", "spiral", None, {}),
     ("nearest+oropt", "nearest+oropt", None, {}),
 ]
-RL = [  # (label, solver, options); --weights replaces the weights of the rl-ppo rows only
+RL = [  # (label, solver, options); --weights replaces the weights of the rl-ppo rows only;
+    # "samples" is left at the solver's default (64 per quarter turn) unless a row says so
     ("rl greedy", "rl-ppo", {"decode": "greedy", "augment": False}),
-    ("rl sample", "rl-ppo", {"decode": "sample", "samples": 16, "augment": False}),
-    ("rl sample+aug", "rl-ppo", {"decode": "sample", "samples": 16, "augment": True}),
+    ("rl sample", "rl-ppo", {"decode": "sample", "augment": False}),
+    ("rl sample+aug", "rl-ppo", {"decode": "sample", "augment": True}),
+    ("rl sample16+aug", "rl-ppo", {"decode": "sample", "samples": 16, "augment": True}),
     ("rl multistart+aug", "rl-ppo", {"decode": "multistart", "augment": True}),
-    ("rl sample+aug +oropt", "rl-ppo+oropt", {"decode": "sample", "samples": 16,
-                                              "augment": True}),
+    ("rl sample+aug +oropt", "rl-ppo+oropt", {"decode": "sample", "augment": True}),
     ("rl short run sample+aug", "rl-ppo", {"weights": "benchmarks/weights/rl_ppo_short.pt"}),
     ("rl-ppo-pure greedy", "rl-ppo-pure", {}),
-    ("rl-ppo-pure sample+aug", "rl-ppo-pure", {"decode": "sample", "samples": 16,
-                                              "augment": True}),
+    ("rl-ppo-pure sample+aug", "rl-ppo-pure", {"decode": "sample", "augment": True}),
 ]
 
 

@@ -198,7 +198,7 @@ _add(SolverSpec(
 ))
 
 # options the two RL policies share
-_RL_SAMPLES = Option("samples", 16, "sampled tours per quarter turn with decode='sample'",
+_RL_SAMPLES = Option("samples", 64, "sampled tours per quarter turn with decode='sample'",
                      kind="int", low=1)
 _RL_TEMPERATURE = Option("temperature", 1.0, "sampling temperature (softmax(logits / T))",
                          kind="float", low=0, low_open=True)

@@ -57,7 +57,7 @@ def load_policy(path: str | Path):
 
 
 def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
-                 start: int | None, *, decode: str = "sample", samples: int = 16,
+                 start: int | None, *, decode: str = "sample", samples: int = 64,
                  augment: bool = True, temperature: float = 1.0, rng: np.random.Generator,
                  deadline: float | None = None) -> tuple[np.ndarray, float, int, bool]:
     """Best tour found: (order in problem indices, its cost, rollouts run, stopped early)."""
@@ -115,7 +115,7 @@ def decode_tours(policy, features: np.ndarray, cost: np.ndarray, closed: bool,
 
 
 def rl_ppo(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
-           decode: str = "sample", samples: int = 16, augment: bool = True,
+           decode: str = "sample", samples: int = 64, augment: bool = True,
            temperature: float = 1.0, weights: str | None = None,
            threads: int = 1) -> Outcome:
     """Registry entry point: decode the policy in ``weights`` (default: the shipped file)."""
@@ -149,7 +149,7 @@ PURE_WEIGHTS_NAME = "rl_ppo_pure.pt"
 
 
 def rl_ppo_pure(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
-                decode: str = "greedy", samples: int = 16, augment: bool = False,
+                decode: str = "greedy", samples: int = 64, augment: bool = False,
                 temperature: float = 1.0, weights: str | None = None,
                 threads: int = 1) -> Outcome:
     """Registry entry point of ``rl-ppo-pure``: the paper's network as written (config
