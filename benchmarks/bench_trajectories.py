@@ -50,12 +50,19 @@ def synthetic_plan(n_segments: int, seed: int) -> np.ndarray:
 
 
 def timed(fn, repeat: int = 3):
-    best, val = math.inf, None
+    """Best wall time of ``repeat`` calls and the last value; the best CPU time of the calls
+    goes to ``CPU[fn]`` (shared cores: the CPU time is the steadier figure)."""
+    best, best_cpu, val = math.inf, math.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         val = fn()
         best = min(best, time.perf_counter() - t0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    CPU[fn] = best_cpu
     return best, val
+
+
+CPU: dict = {}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,9 +97,13 @@ def main(argv: list[str] | None = None) -> int:
     t_raw, _ = timed(lambda: [planner.plan(s) for s in specs])
     say("| step | sequential | blended |")
     say("|---|---|---|")
-    res = {}
+    res, per_segment = {}, {}
     for mode in ("sequential", "blended"):
-        tp, traj = timed(lambda mode=mode: build_trajectory(wp, lim, mode=mode))
+        ref = lambda mode=mode: build_trajectory(wp, lim, mode=mode, batch=False)  # noqa: E731
+        per_segment[mode] = (timed(ref)[0], CPU[ref])
+        fn = lambda mode=mode: build_trajectory(wp, lim, mode=mode)  # noqa: E731
+        tp, traj = timed(fn)
+        per_segment[mode] += (CPU[fn],)
         ts, smp = timed(lambda traj=traj: traj.sample(100.0))
         te, rep = timed(lambda traj=traj: energy(traj, loads, model))
         res[mode] = (tp, ts, te, traj, smp, rep)
@@ -100,6 +111,16 @@ def main(argv: list[str] | None = None) -> int:
     say(
         f"| plan {n} segments (build_trajectory) | {s[0] * 1e3:.1f} ms "
         f"({n / s[0]:,.0f} seg/s) | {b[0] * 1e3:.1f} ms ({n / b[0]:,.0f} seg/s) |"
+    )
+    ps, pb = per_segment["sequential"], per_segment["blended"]
+    say(
+        f"| plan, CPU time | {ps[2] * 1e3:.1f} ms ({n / ps[2]:,.0f} seg/s) | {pb[2] * 1e3:.1f} ms "
+        f"({n / pb[2]:,.0f} seg/s) |"
+    )
+    say(
+        f"| plan phase by phase (`batch=False`, the reference) | {ps[0] * 1e3:.1f} ms "
+        f"({n / ps[0]:,.0f} seg/s; CPU {n / ps[1]:,.0f}) | {pb[0] * 1e3:.1f} ms "
+        f"({n / pb[0]:,.0f} seg/s; CPU {n / pb[1]:,.0f}) |"
     )
     say(
         f"| sample at 100 Hz | {s[1] * 1e3:.1f} ms ({len(s[4]):,} samples; {n / s[1]:,.0f} seg/s)"
