@@ -130,8 +130,13 @@ _add(SolverSpec(
              Option("max_trials", None, "trials per run (LKH MAX_TRIALS; None: chosen by size, "
                                         "see solvers.lkh)", kind="int", low=1, none_ok=True),
              Option("isolate", True, "run LKH in a child process so a C abort cannot kill the "
-                                     "caller", kind="bool")),
+                                     "caller", kind="bool"),
+             Option("part_size", 1000, "sparse problems: most nodes per part of the "
+                                       "decomposition (a sparse problem this small is solved "
+                                       "densely; see solvers.lkh_parts)", kind="int", low=4,
+                    high=5000)),
     licence="LKH-3: free for academic and non-commercial use only",
+    sparse_entry_point="solvers.lkh_parts:lkh_sparse",
 ))
 
 _add(SolverSpec(

@@ -15,8 +15,9 @@ without it LKH was within 0.4 % of the default in 7.5 s) and ``MAX_TRIALS = 300`
 ``max_trials`` is given. The time limit covers the whole call: LKH's ``TOTAL_TIME_LIMIT``
 (checked between trials, for all runs together) gets the limit less an estimate of the time
 to start the child and read the matrix (``_preprocess_estimate``), and the child is only
-killed, as a backstop, a grace period after the limit. No sparse input: regions beyond the
-dense limit are refused by ``solve`` (use ``ils`` or ``auto`` there).
+killed, as a backstop, a grace period after the limit. Sparse problems (regions beyond the
+dense limit) go to ``solvers.lkh_parts.lkh_sparse``: a declared decomposition (partition,
+LKH per part, stitch, ``ils`` polish), or this dense path when n <= ``part_size``.
 """
 
 from __future__ import annotations
@@ -81,8 +82,10 @@ def run_lkh(params: str, problem_text: str) -> list[int]:
 
 
 def lkh(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
-        runs: int = 10, max_trials: int | None = None, isolate: bool = True) -> Outcome:
-    """LKH-3 on the closed-tour form of the problem (symmetric or asymmetric)."""
+        runs: int = 10, max_trials: int | None = None, isolate: bool = True,
+        part_size: int = 1000) -> Outcome:
+    """LKH-3 on the closed-tour form of the problem (symmetric or asymmetric); ``part_size``
+    is for sparse problems only (``solvers.lkh_parts``) and unused here."""
     t_start = time.perf_counter()
     cf = closed_form(problem)
     m = cf.m

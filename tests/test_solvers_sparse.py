@@ -8,7 +8,7 @@ from solvers import Problem, ProblemError, SolverError, SparseProblem, solve
 from solvers.registry import SPECS, sparse_names
 from solvers.sparse import sparse_closed_form
 
-SPARSE_SOLVERS = {"nearest", "2opt", "oropt", "ortools", "ils", "auto"}
+SPARSE_SOLVERS = {"nearest", "2opt", "oropt", "ortools", "ils", "auto", "lkh"}
 MODES = [(True, None), (True, 3), (False, None), (False, 3)]  # (closed, start)
 
 
@@ -141,10 +141,10 @@ def test_exactly_the_sparse_capable_solvers_are_flagged():
     assert "rl-ppo" in SPECS and not SPECS["rl-ppo"].accepts_sparse
 
 
-@pytest.mark.parametrize("name", ["exact", "aco", "zigzag", "nearest+aco", "lkh"])
+@pytest.mark.parametrize("name", ["exact", "aco", "zigzag", "nearest+aco"])
 def test_dense_only_solver_given_a_sparse_problem_is_a_clear_error(name):
     with pytest.raises(SolverError, match=r"need a dense cost matrix.*sparse-capable solvers: "
-                                          r"nearest, 2opt, oropt, ils, auto, ortools.*"
+                                          r"nearest, 2opt, oropt, ils, auto, lkh, ortools.*"
                                           r"to_dense") as info:
         solve(points_problem(10, 3), name)
     assert "\n" not in str(info.value)
