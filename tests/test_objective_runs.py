@@ -9,7 +9,8 @@ from htetran_opt.maps.workspace import from_text
 from htetran_opt.motion.assemble import plan_motion
 from htetran_opt.motion.pricing import MovePricing
 from htetran_opt.planning.params import PlanParams
-from htetran_opt.planning.run_tours import RunValue, _candidates, refine
+from htetran_opt.planning.run_tours import RunValue, _candidates, refine, refine_result
+from solvers import Result, Status
 
 ROOM = """\
 ............
@@ -93,3 +94,16 @@ def test_candidates_are_every_two_opt_and_or_opt_move():
                     want.add(tuple(rest[:k] + piece + rest[k:]))
     want.discard(tuple(seq))
     assert got - {tuple(seq)} == want
+
+
+def test_a_reordered_tour_is_no_longer_called_optimal(runs_plan, robot):
+    p, problem, _ = runs_plan
+    sub = p.tiles.take(np.flatnonzero(p.tiling.region == p.tours[0].region))
+    start = [0, *np.random.default_rng(2).permutation(np.arange(1, len(sub))).tolist()]
+    cost = problem.cost_of(start)
+    claimed = Result(order=start, cost=cost, status=Status.OPTIMAL, lower_bound=cost,
+                     solver="exact")
+    out = refine_result(claimed, problem, sub, robot, "time", True)
+    assert out.order != claimed.order
+    assert out.status is Status.FEASIBLE and out.lower_bound == cost
+    assert out.steps[-1]["solver"] == "runs" and "re-ordered" in out.message

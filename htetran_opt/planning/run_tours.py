@@ -157,5 +157,8 @@ def refine_result(result, problem, sub, robot, objective: str, closed: bool):
     step = {"solver": "runs", "status": "feasible", "cost": matrix_cost, "lower_bound": None,
             "wall_time_s": 0.0,
             "message": f"re-ordered for straight runs: driven value {before:.6g} -> {after:.6g}"}
-    return replace(result, order=tuple(order), cost=matrix_cost, steps=(*result.steps, step),
+    # a proof of the matrix optimum does not carry over to the re-ordered tour
+    status = result.status if result.status.value != "optimal" else "feasible"
+    return replace(result, order=tuple(order), cost=matrix_cost, status=status,
+                   steps=(*result.steps, step),
                    message=(result.message + "; " if result.message else "") + step["message"])
