@@ -30,7 +30,7 @@ import numpy as np
 
 from htetran_opt.bench import measure
 from htetran_opt.instances import structured_atsp
-from solvers import Problem, solve
+from solvers import Problem, available, solve
 from solvers.bounds import lower_bound
 from solvers.tsplib import load_tsplib
 
@@ -85,7 +85,7 @@ def bench_tsplib(folder: Path, max_n: int, ten_names: set[str], lines: list[str]
             runs += TEN_SECOND_RUNS
         if n <= 100:
             runs.append(("exact 60 s", "exact", 60.0, {}))
-        for label, solver, limit, opts in runs:
+        for label, solver, limit, opts in runnable(runs):
             if solver == "lkh" and opts.get("runs") == 10 and n > 400:
                 label, opts = "lkh runs=3", {"runs": 3}  # runs=10 would take minutes here
             cost, status, wall = run(p, solver, limit, opts)
@@ -98,6 +98,15 @@ def bench_tsplib(folder: Path, max_n: int, ten_names: set[str], lines: list[str]
     worst = max(best_gap.values())
     lines += ["", f"Best heuristic per instance: worst gap over all instances {worst:.3f} %.",
               ""]
+
+
+#: solvers that cannot run here (an optional extra not installed) -> what to install
+MISSING = {a.name: a.missing for a in available() if not a.available}
+
+
+def runnable(runs: list) -> list:
+    """The rows whose solver (every stage of a chain) can run here."""
+    return [r for r in runs if not any(s in MISSING for s in r[1].split("+"))]
 
 
 def bench_energy(sizes: list[int], lines: list[str]) -> None:
@@ -122,7 +131,7 @@ def bench_energy(sizes: list[int], lines: list[str]) -> None:
                      ("ortools 10 s", "ortools", 10.0, {}),
                      ("aco 10 s", "aco", 10.0, {"iterations": 10**9})]
         results = []
-        for label, solver, limit, opts in runs:
+        for label, solver, limit, opts in runnable(runs):
             r = solve(p, solver, time_limit=limit, seed=0, **opts)
             results.append((label, r))
             if solver == "exact":
@@ -155,6 +164,9 @@ def main(argv=None) -> int:
     lines = ["# Solver benchmark", "", "Command: `"
              + measure.recorded_command("bench_solvers.py", sys.argv[1:]) + "`", "",
              "Machine: shared 2-core CPU (no GPU); wall times are +-15 %. Seed 0 everywhere."]
+    for name, missing in sorted(MISSING.items()):
+        lines += ["", f"Rows of `{name}` left out: it cannot run here ({missing})."]
+        print(lines[-1], file=sys.stderr)
     t0 = time.perf_counter()
     if args.energy:
         bench_energy([int(v) for v in args.energy.split(",")], lines)
