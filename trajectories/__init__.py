@@ -59,7 +59,7 @@ phase_kinds, rate_hz``.
 
 Energy: ``energy(trajectory_or_samples, loads, model=None, *, rate_hz=100.0) ->
 EnergyReport`` (a trajectory is sampled per phase at ``rate_hz``; ``rate_hz=None`` integrates
-it exactly, piece by piece in closed form, :mod:`trajectories.integrals`, ~20x faster) with
+it exactly, piece by piece in closed form, :mod:`trajectories.integrals`, ~30x faster) with
 ``time_s, energy_J, translation_J, transformation_J, orientation_J, idle_J, rolling_J,
 inertial_J, copper_J, segment_time_s, segment_energy_J`` (and the property ``motion_J``); the
 three category fields sum to ``energy_J`` and include idle energy. ``loads`` is a

@@ -102,10 +102,10 @@ def _check_steps(steps: int, curriculum: Sequence[int]) -> None:
         raise OptionError(f"curriculum: expected tile counts >= 4, got {list(curriculum)!r}")
 
 
-def _fine_tune_config(cfg: PPOConfig, init: str | Path) -> PPOConfig:
-    """``cfg`` with the network settings of the policy in ``init`` (they fix its shape)."""
-    saved = checkpoint.read(init)["config"].to_dict()
-    return PPOConfig.from_dict(cfg.to_dict() | {k: saved[k] for k in NETWORK_KEYS})
+def _fine_tune_config(cfg: PPOConfig, saved: PPOConfig) -> PPOConfig:
+    """``cfg`` with the network settings of a saved policy's config (they fix its shape)."""
+    net = saved.to_dict()
+    return PPOConfig.from_dict(cfg.to_dict() | {k: net[k] for k in NETWORK_KEYS})
 
 
 def train(sample: Sampler, *, steps: int, cfg: PPOConfig | None = None,
@@ -136,8 +136,8 @@ def train(sample: Sampler, *, steps: int, cfg: PPOConfig | None = None,
                               f"(optimizer, step) to resume from")
         cfg = cfg0
     elif init is not None:
-        cfg = _fine_tune_config(cfg or PPOConfig(), init)
-        _, start, _, _ = checkpoint.load_models(init)
+        saved, start, _, _ = checkpoint.load_models(init)
+        cfg = _fine_tune_config(cfg or PPOConfig(), saved)
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(cfg.seed)
             policy, critic = PointerPolicy(cfg), Critic(cfg)
