@@ -31,8 +31,10 @@ from htetran_opt.motion.footprint import CONTACT_TOL_M, Footprint, blend_hits
 from htetran_opt.motion.kinematics import _loads_table, robot_limits, robot_power_model, tile_poses
 
 MODES = tj.MODES  # declared once, by the trajectories package
-#: Sample rate [Hz] of the power-model integration behind the report.
-ENERGY_RATE_HZ = 100.0
+#: Sample rate [Hz] of the power-model integration behind the report; None: integrated
+#: exactly, piece by piece in closed form (``trajectories.integrals``: the same totals as a
+#: fine sampling to ~1e-5 relative, about 30x faster than 100 Hz sampling).
+ENERGY_RATE_HZ: float | None = None
 
 
 @dataclass(frozen=True)
@@ -158,7 +160,7 @@ def _check_mode(mode: str) -> str:
 def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, closed: bool = True,
                  mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
                  footprint: Footprint | None = None, no_footprint_reason: str | None = None,
-                 vias: dict | None = None, energy_rate_hz: float = ENERGY_RATE_HZ,
+                 vias: dict | None = None, energy_rate_hz: float | None = ENERGY_RATE_HZ,
                  nonstop: bool = True) -> Motion:
     """Trajectories through the poses ``q`` (n, 6) of tiles with morphology indices ``morph``,
     one per tour in ``tours`` (pairs (region, tile indices in order)).
