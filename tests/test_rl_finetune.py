@@ -50,3 +50,20 @@ def test_init_and_resume_together_are_refused(tmp_path):
     with pytest.raises(OptionError, match="not both"):
         train(sampler, steps=2, curriculum=(6,), out=out, resume=out, init=out)
     assert np.isfinite(checkpoint.read(out)["wall_s"])
+
+
+def test_cli_init_refuses_a_network_setting_that_differs_from_the_file(tmp_path, capsys):
+    from htetran_opt.cli import main
+
+    first = tmp_path / "first.pt"
+    train(sampler, steps=1, cfg=TINY, curriculum=(6,), out=first)
+    base = ["train", "--tiles", "6", "--steps", "1", "--val-size", "0", "--pool", "2",
+            "--quiet", "--init", str(first), "--out", str(tmp_path / "tuned.pt")]
+    rc = main(base + ["--set", f"embed={2 * TINY.embed}"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "embed" in err and str(TINY.embed) in err
+    assert not (tmp_path / "tuned.pt").exists()
+    # the file's own value, and a training setting, are accepted
+    rc = main(base + ["--set", f"embed={TINY.embed}", "--set", "lr=0.0001",
+                      "--set", "instances=2", "--set", "group=2"])
+    assert rc == 0 and (tmp_path / "tuned.pt").is_file()

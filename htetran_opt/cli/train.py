@@ -158,6 +158,8 @@ def check_train_args(args) -> None:
         raise HtetranError(f"--init {args.init}: no such file")
     if args.resume is not None and args.set:
         _check_resume_settings(args.resume, _settings(args.set))
+    if args.init is not None and args.set:
+        _check_init_settings(args.init, _settings(args.set))
 
 
 def _check_device(device: str | None) -> None:
@@ -192,6 +194,21 @@ def _check_resume_settings(resume: str, settings: dict) -> None:
             raise HtetranError(f"--set {key}={value!r}: a resumed run keeps the settings of its "
                                f"checkpoint {resume} ({key} = {saved[key]!r}); drop --set or "
                                "start a new run")
+
+
+def _check_init_settings(init: str, settings: dict) -> None:
+    """A run started from saved weights keeps their network's shape: a ``--set`` of a network
+    setting that differs from the file's is refused instead of silently dropped."""
+    from htetran_opt.errors import HtetranError
+    from solvers.rl import checkpoint
+    from solvers.rl.config import NETWORK_KEYS
+
+    saved = checkpoint.read(init)["config"].to_dict()
+    for key, value in settings.items():
+        if key in NETWORK_KEYS and saved[key] != value:
+            raise HtetranError(f"--set {key}={value!r}: a run started with --init keeps the "
+                               f"network of {init} ({key} = {saved[key]!r}); drop --set {key} "
+                               "or train a new network without --init")
 
 
 def run(args) -> int:
