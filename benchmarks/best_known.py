@@ -2,16 +2,27 @@
 
 ``--by lkh`` (dense instances only): LKH-3 (through elkai, the optional ``[lkh]`` extra,
 non-commercial licence) with its default parameters (subgradient ascent on, ``MAX_TRIALS`` =
-nodes) for ``--runs`` runs. ``--by ils``: the project's ``ils`` for ``--time-limit`` seconds
+nodes) for ``--runs`` runs, or with any LKH parameter set by ``--lkh-param KEY=VALUE``
+(repeatable; e.g. ``INITIAL_PERIOD=300`` to shorten the ascent, ``SUBGRADIENT=NO``,
+``MAX_CANDIDATES=6``, ``MAX_TRIALS=3000``); the exact parameter text is recorded.
+``--by ils``: the project's ``ils`` for ``--time-limit`` seconds
 (dense or sparse; at 10,000 tiles no dense LKH fits in memory); ``--by nearest+2opt+oropt``:
 that chain to its local optimum (on a sparse problem it prices any arc it needs on demand,
-which the ILS's fixed arc table does not). Each records the tour cost
+which the ILS's fixed arc table does not); ``--by lkh-parts`` (sparse instances): the
+project's ``lkh`` solver by decomposition (``solvers.lkh_parts``: sparse nearest, consecutive
+parts of ``--part-size`` nodes each solved by LKH with its ends fixed, stitched) for
+``--time-limit`` seconds, with ``--no-polish`` returning the stitched LKH tour untouched by
+``ils``. Each records the tour cost
 (exact, in the problem's own units), how it was produced and the time in
 ``benchmarks/results/best_known.json``: every run is kept, and ``best`` is the lowest, which
 ``bench_tours.py`` reads for its gaps.
 
     python benchmarks/best_known.py --by lkh --instances room1500-s0,room3000-s0 --time-limit 1500
     python benchmarks/best_known.py --by ils --instances room1500-s0,sparse10000-s0 --time-limit 600
+    python benchmarks/best_known.py --by lkh-parts --instances sparse10000-s0 --part-size 2500 \
+        --no-polish --runs 1 --max-trials 3000 --time-limit 1500
+    python benchmarks/best_known.py --by lkh --instances room3000-s0 --runs 3 --time-limit 1500 \
+        --lkh-param INITIAL_PERIOD=300 --lkh-param MAX_CANDIDATES=6 --lkh-param MAX_TRIALS=3000
 """
 
 from __future__ import annotations
@@ -98,7 +109,40 @@ def long_run(problem, solver: str, time_limit: float, seed: int):
     return res.cost, f"{solver} seed={seed}{limit}", wall, cpu
 
 
-def long_lkh(problem, runs: int, time_limit: float, seed: int):
+def long_lkh_parts(problem, time_limit: float, seed: int, **opts):
+    """The ``lkh`` solver (by decomposition on a sparse problem) with ``opts``; the CPU time
+    is this process's only (LKH runs in child processes)."""
+    from solvers import solve
+    from solvers.ils import warm
+
+    warm()
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    res = solve(problem, "lkh", seed=seed, time_limit=time_limit, **opts)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    params = " ".join(f"{k}={v}" for k, v in {"seed": seed, "time_limit": time_limit,
+                                               **opts}.items())
+    return res.cost, f"lkh {params}; its message: {res.message}", wall, cpu
+
+
+def lkh_params(pairs: list[str]) -> str:
+    """``KEY=VALUE`` strings as LKH parameter lines (``KEY = VALUE``); a pair without ``=``,
+    or one setting what ``long_lkh`` sets itself, is refused."""
+    own = {"RUNS", "SEED", "PROBLEM_FILE", "TOTAL_TIME_LIMIT"}
+    lines = []
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        key, value = key.strip().upper(), value.strip()
+        if not sep or not key or not value:
+            raise SystemExit(f"best_known: --lkh-param {pair!r} is not KEY=VALUE")
+        if key in own:
+            raise SystemExit(f"best_known: --lkh-param {key} is set by --runs/--seed/"
+                             f"--time-limit, not here")
+        lines.append(f"{key} = {value}\n")
+    return "".join(lines)
+
+
+def long_lkh(problem, runs: int, time_limit: float, seed: int, extra: str = ""):
     from solvers.closed_form import closed_form
     from solvers.lkh import MAX_INT_COST, lkh_problem_text, run_lkh
     from solvers.scaling import scale_to_int
@@ -106,7 +150,7 @@ def long_lkh(problem, runs: int, time_limit: float, seed: int):
     cf = closed_form(problem)
     sc = scale_to_int(cf.matrix, MAX_INT_COST)
     params = (f"RUNS = {runs}\nSEED = {seed}\nPROBLEM_FILE = :stdin:\n"
-              f"TOTAL_TIME_LIMIT = {time_limit:.1f}\n")
+              f"TOTAL_TIME_LIMIT = {time_limit:.1f}\n" + extra)
     t0 = time.perf_counter()
     c0 = time.process_time()
     tour = run_lkh(params, lkh_problem_text(sc.ints, cf.symmetric))
@@ -117,19 +161,37 @@ def long_lkh(problem, runs: int, time_limit: float, seed: int):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--by", choices=("lkh", "ils", "nearest+2opt+oropt"), default="lkh")
+    ap.add_argument("--by", choices=("lkh", "lkh-parts", "ils", "nearest+2opt+oropt"),
+                    default="lkh")
     ap.add_argument("--instances", default="room1500-s0,room3000-s0")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--time-limit", type=float, default=1500.0,
                     help="lkh: its TOTAL_TIME_LIMIT (checked between trials, after the "
-                         "ascent); ils: its time limit")
+                         "ascent); lkh-parts, ils: the solver's time limit")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--lkh-param", action="append", default=[], metavar="KEY=VALUE",
+                    help="lkh: an extra LKH parameter (repeatable), e.g. INITIAL_PERIOD=300")
+    ap.add_argument("--part-size", type=int, default=2500, help="lkh-parts: nodes per part")
+    ap.add_argument("--max-trials", type=int, default=None, help="lkh-parts: LKH MAX_TRIALS "
+                    "per part (default: the solver's size-chosen one)")
+    ap.add_argument("--no-polish", action="store_true",
+                    help="lkh-parts: return the stitched LKH tour, no ils polish")
     args = ap.parse_args(argv)
+    extra = lkh_params(args.lkh_param)
+    if extra and args.by != "lkh":
+        ap.error("--lkh-param is for --by lkh only")
     for name in args.instances.split(","):
         p = instance(name)
         if args.by == "lkh":
-            cost, params, wall, cpu = long_lkh(p, args.runs, args.time_limit, args.seed)
-            by = "LKH-3 (elkai 2.0.1), default parameters (subgradient ascent on)"
+            cost, params, wall, cpu = long_lkh(p, args.runs, args.time_limit, args.seed, extra)
+            by = ("LKH-3 (elkai 2.0.1), " + ("default parameters but those in params"
+                  if extra else "default parameters (subgradient ascent on)"))
+        elif args.by == "lkh-parts":
+            cost, params, wall, cpu = long_lkh_parts(
+                p, args.time_limit, args.seed, runs=args.runs, part_size=args.part_size,
+                max_trials=args.max_trials, polish=not args.no_polish)
+            by = ("LKH-3 (elkai 2.0.1) by the project's decomposition (solvers.lkh_parts), "
+                  + ("no ils polish" if args.no_polish else "then polished by ils"))
         else:
             cost, params, wall, cpu = long_run(p, args.by, args.time_limit, args.seed)
             by = f"the project's {args.by}, one run"

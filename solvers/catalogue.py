@@ -134,7 +134,10 @@ _add(SolverSpec(
              Option("part_size", 1000, "sparse problems: most nodes per part of the "
                                        "decomposition (a sparse problem this small is solved "
                                        "densely; see solvers.lkh_parts)", kind="int", low=4,
-                    high=5000)),
+                    high=5000),
+             Option("polish", True, "sparse problems: polish the stitched tour by the sparse "
+                                    "ils (False: the parts get the whole budget and the "
+                                    "stitched LKH tour is returned, no ils)", kind="bool")),
     licence="LKH-3: free for academic and non-commercial use only",
     sparse_entry_point="solvers.lkh_parts:lkh_sparse",
 ))

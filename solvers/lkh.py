@@ -83,9 +83,9 @@ def run_lkh(params: str, problem_text: str) -> list[int]:
 
 def lkh(problem: Problem, *, init=None, time_limit=None, rng: np.random.Generator,
         runs: int = 10, max_trials: int | None = None, isolate: bool = True,
-        part_size: int = 1000) -> Outcome:
+        part_size: int = 1000, polish: bool = True) -> Outcome:
     """LKH-3 on the closed-tour form of the problem (symmetric or asymmetric); ``part_size``
-    is for sparse problems only (``solvers.lkh_parts``) and unused here."""
+    and ``polish`` are for sparse problems only (``solvers.lkh_parts``) and unused here."""
     t_start = time.perf_counter()
     cf = closed_form(problem)
     m = cf.m

@@ -14,13 +14,15 @@ A sparse problem (candidate lists + ``arc_costs``) is too large for one dense LK
    path is kept and the message says so;
 4. the paths are stitched in the initial order (the arcs between parts are unchanged, so
    ``start`` and open/closed are kept), then polished by the sparse ``ils`` for the rest of
-   the budget.
+   the budget -- unless ``polish=False``: then the stitched tour is returned as it is, a tour
+   that no ``ils`` move touched.
 
 The time limit covers everything (construction, pricing, LKH, polish): the parts share the
-first ``_PARTS_SHARE`` of it (each part gets what is left of that share over the parts left,
-its pricing included; a part left with too little time keeps its initial path), the polish
-gets the rest. A problem of at most ``part_size`` nodes is priced densely
-(``SparseProblem.to_dense``) and solved by the dense ``lkh`` instead, said in the message.
+first ``_PARTS_SHARE`` of it (all of it but a reserve for the final pricing when
+``polish=False``; each part gets what is left of that share over the parts left, its pricing
+included; a part left with too little time keeps its initial path), the polish gets the rest.
+A problem of at most ``part_size`` nodes is priced densely (``SparseProblem.to_dense``) and
+solved by the dense ``lkh`` instead, said in the message.
 """
 
 from __future__ import annotations
@@ -62,7 +64,7 @@ def _path_cost(real: np.ndarray, local: np.ndarray) -> float:
 
 def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.random.Generator,
                runs: int = 10, max_trials: int | None = None, isolate: bool = True,
-               part_size: int = 1000) -> Outcome:
+               part_size: int = 1000, polish: bool = True) -> Outcome:
     """LKH on a sparse problem: dense when n <= part_size, else by decomposition (above)."""
     t0 = time.perf_counter()
     limit = None if time_limit is None else float(time_limit)
@@ -88,7 +90,12 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
         how = "the given order"
     cost0 = problem.cost_of(order)
     parts = np.array_split(order, -(-n // int(part_size)))
-    parts_end = None if limit is None else t0 + _PARTS_SHARE * limit
+    if limit is None:
+        parts_end = None
+    elif polish:
+        parts_end = t0 + _PARTS_SHARE * limit
+    else:  # less a reserve for pricing the stitched tour
+        parts_end = t0 + limit - min(0.02 * limit, 1.0)
     notes: list[str] = []
     solved = improved = skipped = 0
     lkh_s = 0.0
@@ -141,6 +148,18 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
                      f"({time.perf_counter() - t_part:.1f} s)")
     stitched = np.concatenate(new_parts)
     cost1 = problem.cost_of(stitched)
+    sizes = sorted({int(q.size) for q in parts})
+    size_txt = f"{sizes[0]}" if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+    msg = (f"LKH by decomposition (n = {n} > part_size {part_size}): initial order by {how}, "
+           f"cost {cost0:.6g}; {len(parts)} parts of {size_txt} nodes, each a dense ATSP "
+           f"first -> last (arc last -> first forced), LKH runs={runs} on {solved} part(s) "
+           f"({improved} improved, {skipped} skipped for time; {lkh_s:.1f} s in LKH): "
+           f"{'; '.join(notes)}; stitched cost {cost1:.6g}")
+    if not polish:
+        status = Status.TIME_LIMIT if skipped else Status.FEASIBLE
+        return Outcome(tuple(int(v) for v in stitched), status,
+                       message=f"{msg}; no polish (polish=False): cost {cost0:.6g} -> "
+                               f"{cost1:.6g} (parts)")
     t_pol = time.perf_counter()
     if limit is None:
         pol_limit = None
@@ -150,14 +169,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
                      rng=rng)
     cost2 = problem.cost_of(pol.order)
     final = pol.order if cost2 <= cost1 else tuple(int(v) for v in stitched)
-    sizes = sorted({int(q.size) for q in parts})
-    size_txt = f"{sizes[0]}" if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
-    msg = (f"LKH by decomposition (n = {n} > part_size {part_size}): initial order by {how}, "
-           f"cost {cost0:.6g}; {len(parts)} parts of {size_txt} nodes, each a dense ATSP "
-           f"first -> last (arc last -> first forced), LKH runs={runs} on {solved} part(s) "
-           f"({improved} improved, {skipped} skipped for time; {lkh_s:.1f} s in LKH): "
-           f"{'; '.join(notes)}; stitched cost {cost1:.6g}; polish by sparse ils "
-           f"({time.perf_counter() - t_pol:.1f} s): {pol.message}; cost {cost0:.6g} -> "
-           f"{cost1:.6g} (parts) -> {min(cost1, cost2):.6g} (polish)")
+    msg += (f"; polish by sparse ils ({time.perf_counter() - t_pol:.1f} s): {pol.message}; "
+            f"cost {cost0:.6g} -> {cost1:.6g} (parts) -> {min(cost1, cost2):.6g} (polish)")
     status = Status.TIME_LIMIT if pol.status is Status.TIME_LIMIT or skipped else Status.FEASIBLE
     return Outcome(final, status, message=msg)
