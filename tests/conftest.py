@@ -4,6 +4,15 @@ import pytest
 from htetran_opt.model.robot import load_robot
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _table_cache_dir(tmp_path_factory):
+    """The suite's own disk cache of the lattice tables (never the user's ~/.cache)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("HTETRAN_OPT_CACHE_DIR", str(tmp_path_factory.mktemp("htetran-opt-cache")))
+    yield
+    mp.undo()
+
+
 @pytest.fixture(scope="session")
 def robot():
     return load_robot()

@@ -15,18 +15,25 @@ A primitive takes a placement to another and is one sequential trajectory segmen
 Each primitive's swept wedges are computed once (:mod:`htetran_opt.motion.sweep`), relative to
 its start offset: the lattice is invariant under whole-cell shifts, so the same set serves
 every placement. *Spins* (turns about the pose point by +-90 or +-180 deg with no landing) are
-tabled the same way for the direct moves that turn in place.
+tabled the same way for the direct moves that turn in place. The tables depend on the servo
+angles only, not on the map: they are built once per machine and read from a disk cache after
+that (:mod:`htetran_opt.motion.table_cache`).
 """
 
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 
+from htetran_opt.model import lattice as _model_lattice
 from htetran_opt.model.lattice import MORPHOLOGIES, placement_table
+from htetran_opt.motion import footprint as _footprint
+from htetran_opt.motion import sweep as _sweep
+from htetran_opt.motion import table_cache
 from htetran_opt.motion.footprint import block_vertices
 from htetran_opt.motion.sweep import (
     hull_wedges_many,
@@ -38,6 +45,8 @@ from htetran_opt.motion.sweep import (
 #: Landing placements of a turn: pose point within this distance [cells] of the turn centre.
 LANDING_CELLS = 0.8
 DIRECTIONS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+#: The modules the tables are computed by: their source is part of the cache key.
+_TABLE_MODULES = (_model_lattice, _footprint, _sweep, sys.modules[__name__])
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,9 +132,21 @@ def _shape_paths(nbrs) -> dict:
     return paths
 
 
+#: Primitive kinds as stored in the table arrays (``spin``: a :class:`Spin`).
+_KINDS = ("drive", "swing", "turn", "spin")
+
+
 @cache
 def _lattice(servo_key: tuple) -> Lattice:
     servo = np.array(servo_key, dtype=float).reshape(len(MORPHOLOGIES), 3)
+    key = table_cache.table_key("lattice", {"servo": list(servo_key)}, _TABLE_MODULES)
+    arrays = table_cache.load_or_build("lattice", key, lambda: build_tables(servo))
+    return from_tables(servo, arrays)
+
+
+def build_tables(servo: np.ndarray) -> dict[str, np.ndarray]:
+    """Every primitive and spin of the servo angles and its swept wedges, as arrays (what
+    :func:`from_tables` reads and the disk cache stores)."""
     nbrs = _neighbour_shapes(servo)
     specs, sweeps = [], []  # each primitive or spin, and the hulls of its sweep
     for c in range(4 * len(MORPHOLOGIES)):
@@ -166,20 +187,46 @@ def _lattice(servo_key: tuple) -> Lattice:
                 qb[2] += math.copysign(math.pi / 2, k)
                 hulls.append(part_hulls(qa, qb))
                 qa = qb
-            specs.append(("spin", c, c, k, {}))
+            specs.append(("spin", c, c, (k, 0), {}))
             sweeps.append(np.concatenate(hulls))
     # every sweep's wedges in one vectorised pass
     owner = np.repeat(np.arange(len(sweeps)), [len(h) for h in sweeps])
     wedges = hull_wedges_many(np.concatenate(sweeps), owner, len(sweeps))
+    return {
+        "kind": np.array([_KINDS.index(s[0]) for s in specs], dtype=np.int64),
+        "src": np.array([s[1] for s in specs], dtype=np.int64),
+        "dst": np.array([s[2] for s in specs], dtype=np.int64),
+        "arg": np.array([s[3] for s in specs], dtype=np.int64).reshape(-1, 2),
+        "hinge": np.array([s[4].get("hinge", -1) for s in specs], dtype=np.int64),
+        "quarter": np.array([s[4].get("quarter", 0) for s in specs], dtype=np.int64),
+        "landing": np.array([s[4].get("landing", (0.0, 0.0)) for s in specs],
+                            dtype=float).reshape(-1, 2),
+        "n_wedges": np.array([len(w) for w in wedges], dtype=np.int64),
+        "wedges": np.concatenate(wedges).reshape(-1, 3).astype(np.int64),
+    }
+
+
+def from_tables(servo: np.ndarray, t: dict[str, np.ndarray]) -> Lattice:
+    """The :class:`Lattice` of the arrays :func:`build_tables` returns."""
+    bounds = np.r_[0, np.cumsum(t["n_wedges"])]
     prims, spins = [], {}
-    for (kind, c, c2, arg, extra), w in zip(specs, wedges, strict=True):
-        if kind == "spin":
-            spins[(c, arg)] = Spin(c, arg, w)
-        else:
-            prims.append(Primitive(kind, c, c2, arg, w, **extra))
+    for i, (kind, c, c2) in enumerate(zip(t["kind"].tolist(), t["src"].tolist(),
+                                          t["dst"].tolist(), strict=True)):
+        w = t["wedges"][bounds[i]:bounds[i + 1]]
+        a = tuple(int(v) for v in t["arg"][i])
+        if _KINDS[kind] == "spin":
+            spins[(c, a[0])] = Spin(c, a[0], w)
+            continue
+        extra = {}
+        if _KINDS[kind] == "swing":
+            extra["hinge"] = int(t["hinge"][i])
+        elif _KINDS[kind] == "turn":
+            extra["quarter"] = int(t["quarter"][i])
+            extra["landing"] = tuple(float(v) for v in t["landing"][i])
+        prims.append(Primitive(_KINDS[kind], c, c2, a, w, **extra))
     reach = max(int(np.abs(p.wedges[:, :2]).max()) for p in prims)
     reach = max(reach, max(int(np.abs(s.wedges[:, :2]).max()) for s in spins.values()))
-    return Lattice(servo, tuple(prims), spins, _shape_paths(nbrs), reach)
+    return Lattice(servo, tuple(prims), spins, _shape_paths(_neighbour_shapes(servo)), reach)
 
 
 def lattice(servo: np.ndarray) -> Lattice:

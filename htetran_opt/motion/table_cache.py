@@ -1,0 +1,123 @@
+"""A disk cache for tables that depend only on the robot's geometry (not on the map).
+
+The motion lattice's swept wedge sets (:mod:`htetran_opt.motion.primitives`) take seconds to
+build and are the same for every map of a robot, so a process loads them from a file built
+by an earlier one. Each file is named by a *key*: a SHA-256 digest of :data:`FORMAT_VERSION`,
+the caller's parameters and the source text of the modules the tables are computed by (an
+edit to any of them makes a new key, never a stale hit). The file holds its key and a digest
+of its arrays; a file that cannot be read, holds another key or whose arrays do not match their
+digest is rebuilt with a one-line warning (log ``htetran_opt.motion.table_cache``). Files are
+written to a temporary name and renamed, so a reader never sees half a file; a cache folder
+that cannot be created or written is skipped (the tables are built in every process then).
+
+The folder: ``HTETRAN_OPT_CACHE_DIR`` if set and not empty, else ``~/.cache/htetran-opt``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import tempfile
+import zipfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+#: Bumped whenever what a file holds or how it is laid out changes.
+FORMAT_VERSION = 1
+ENV_VAR = "HTETRAN_OPT_CACHE_DIR"
+_META = "__key__"
+_DIGEST = "__digest__"
+
+
+def cache_dir() -> Path:
+    """The cache folder (``HTETRAN_OPT_CACHE_DIR``, else ``~/.cache/htetran-opt``)."""
+    env = os.environ.get(ENV_VAR, "")
+    return Path(env) if env else Path.home() / ".cache" / "htetran-opt"
+
+
+def table_key(name: str, params, modules: Iterable) -> str:
+    """The hex digest of the format version, ``name``, ``params`` (JSON-able) and the source
+    files of ``modules``."""
+    h = hashlib.sha256()
+    h.update(json.dumps({"format": FORMAT_VERSION, "name": name, "params": params},
+                        sort_keys=True).encode())
+    for mod in modules:
+        h.update(mod.__name__.encode())
+        h.update(Path(mod.__file__).read_bytes())
+    return h.hexdigest()
+
+
+def arrays_digest(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 over every array's name, dtype, shape and bytes, in name order."""
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(f"{k}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def cache_path(name: str, key: str) -> Path:
+    return cache_dir() / f"{name}-{key[:24]}.npz"
+
+
+def load_or_build(name: str, key: str,
+                  build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The arrays of table ``name`` with key ``key``: from the cache file when it is sound,
+    else ``build()``, then written to the cache (when the folder can be written)."""
+    path = cache_path(name, key)
+    if path.exists():
+        got, why = _read(path, key)
+        if got is not None:
+            return got
+        log.warning("%s: %s; rebuilding the %s tables", path, why, name)
+    arrays = {k: np.asarray(v) for k, v in build().items()}
+    _write(path, key, arrays)
+    return arrays
+
+
+def _read(path: Path, key: str):
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            data = {k: f[k] for k in f.files}
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        return None, f"unreadable cache file ({type(exc).__name__})"
+    meta, digest = data.pop(_META, None), data.pop(_DIGEST, None)
+    if meta is None or digest is None:
+        return None, "not a cache file of this format"
+    if str(meta) != key:
+        return None, "stale cache file (another key)"
+    if str(digest) != arrays_digest(data):
+        return None, "corrupt cache file (digest mismatch)"
+    return data, ""
+
+
+def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".tmp", dir=path.parent)
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays, **{_META: np.array(key), _DIGEST:
+                                     np.array(arrays_digest(arrays))})
+        os.replace(tmp, path)
+        tmp = None
+        log.debug("%s: %s tables cached", path, path.stem)
+    except OSError as exc:  # read-only or full folder: build in every process instead
+        log.debug("%s: not cached (%s)", path, exc)
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+__all__ = ["ENV_VAR", "FORMAT_VERSION", "arrays_digest", "cache_dir", "cache_path",
+           "load_or_build", "table_key"]

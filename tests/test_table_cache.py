@@ -1,0 +1,130 @@
+"""The disk cache of the motion lattice tables: a hit is the fresh build, bad files are rebuilt
+with one warning, an unwritable folder only skips caching. Every test has its own cache folder."""
+
+import logging
+
+import numpy as np
+import pytest
+
+from htetran_opt.model.morphology import servo_angles_rad
+from htetran_opt.motion import primitives, table_cache
+
+
+@pytest.fixture
+def servo(robot):
+    return np.round(servo_angles_rad(robot), 12)  # as primitives.lattice keys them
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv(table_cache.ENV_VAR, str(folder))
+    primitives._lattice.cache_clear()  # the in-process cache would hide the disk
+    yield folder
+    primitives._lattice.cache_clear()
+
+
+def _same(a, b) -> None:
+    assert len(a.primitives) == len(b.primitives) > 0
+    for p, q in zip(a.primitives, b.primitives, strict=True):
+        assert (p.kind, p.src, p.dst, p.shift, p.hinge, p.quarter, p.landing) == \
+            (q.kind, q.src, q.dst, q.shift, q.hinge, q.quarter, q.landing)
+        assert p.wedges.dtype == q.wedges.dtype and np.array_equal(p.wedges, q.wedges)
+    assert a.spins.keys() == b.spins.keys()
+    for k, s in a.spins.items():
+        assert (s.src, s.quarters) == (b.spins[k].src, b.spins[k].quarters)
+        assert np.array_equal(s.wedges, b.spins[k].wedges)
+    assert a.shape_path == b.shape_path and a.reach == b.reach
+    assert np.array_equal(a.servo, b.servo)
+
+
+def _lattice(servo):
+    primitives._lattice.cache_clear()
+    return primitives.lattice(servo)
+
+
+def _file(folder):
+    files = sorted(folder.glob("lattice-*.npz"))
+    assert len(files) == 1, files
+    return files[0]
+
+
+def test_hit_equals_fresh_build(cache, servo, caplog):
+    fresh = primitives.from_tables(servo, primitives.build_tables(servo))
+    with caplog.at_level(logging.WARNING):
+        first = _lattice(servo)  # builds and writes
+        path = _file(cache)
+        stamp = path.stat().st_mtime_ns
+        second = _lattice(servo)  # reads
+    assert not caplog.records
+    assert path.stat().st_mtime_ns == stamp  # read, not written again
+    assert not list(cache.glob("*.tmp"))  # the temporary file was renamed
+    _same(fresh, first)
+    _same(fresh, second)
+
+
+def test_key_follows_parameters_and_format(servo, monkeypatch):
+    mods = primitives._TABLE_MODULES
+    k = table_cache.table_key("lattice", {"servo": servo.ravel().tolist()}, mods)
+    assert k == table_cache.table_key("lattice", {"servo": servo.ravel().tolist()}, mods)
+    other = (servo + 0.01).ravel().tolist()
+    assert k != table_cache.table_key("lattice", {"servo": other}, mods)
+    assert k != table_cache.table_key("lattice", {"servo": servo.ravel().tolist()}, mods[:-1])
+    monkeypatch.setattr(table_cache, "FORMAT_VERSION", table_cache.FORMAT_VERSION + 1)
+    assert k != table_cache.table_key("lattice", {"servo": servo.ravel().tolist()}, mods)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "flipped", "stale"])
+def test_bad_file_is_rebuilt_with_one_warning(cache, servo, caplog, damage):
+    good = _lattice(servo)
+    path = _file(cache)
+    raw = path.read_bytes()
+    if damage == "garbage":
+        path.write_bytes(b"not a cache file")
+    elif damage == "truncated":
+        path.write_bytes(raw[: len(raw) // 2])
+    elif damage == "flipped":  # one array value changed, the file still reads
+        with np.load(path) as f:
+            data = {k: f[k] for k in f.files}
+        data["wedges"] = data["wedges"].copy()
+        data["wedges"][0, 0] += 1
+        np.savez(path, **data)
+    else:  # a sound file of another key under this name
+        with np.load(path) as f:
+            data = {k: f[k] for k in f.files}
+        data["__key__"] = np.array("0" * 64)
+        np.savez(path, **data)
+    with caplog.at_level(logging.WARNING, logger="htetran_opt.motion.table_cache"):
+        again = _lattice(servo)
+    warnings = [r for r in caplog.records if r.levelno >= logging.WARNING]
+    assert len(warnings) == 1 and "\n" not in warnings[0].getMessage()
+    assert "rebuilding" in warnings[0].getMessage()
+    _same(good, again)
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        _same(good, _lattice(servo))  # the rebuilt file is sound again
+    assert not caplog.records
+
+
+def test_unwritable_folder_skips_caching(tmp_path, monkeypatch, servo, caplog):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    monkeypatch.setenv(table_cache.ENV_VAR, str(blocker / "cache"))  # cannot be created
+    try:
+        with caplog.at_level(logging.WARNING):
+            lat = _lattice(servo)
+    finally:
+        primitives._lattice.cache_clear()
+    assert not caplog.records
+    _same(primitives.from_tables(servo, primitives.build_tables(servo)), lat)
+    assert blocker.read_text() == "x"
+
+
+def test_default_folder(monkeypatch, tmp_path):
+    monkeypatch.delenv(table_cache.ENV_VAR, raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert table_cache.cache_dir() == tmp_path / ".cache" / "htetran-opt"
+    monkeypatch.setenv(table_cache.ENV_VAR, "")
+    assert table_cache.cache_dir() == tmp_path / ".cache" / "htetran-opt"
+    monkeypatch.setenv(table_cache.ENV_VAR, str(tmp_path / "x"))
+    assert table_cache.cache_dir() == tmp_path / "x"
