@@ -132,8 +132,10 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # a Figure on the Agg canvas, without pyplot: the same picture, pyplot's import saved
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.collections import LineCollection, PolyCollection
+    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
     ws, tiles = plan.workspace, plan.tiles
@@ -151,7 +153,8 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
 
     w_in, h_in = nx * cell_px / dpi, ny * cell_px / dpi
     margin = max(1.0, 60.0 / dpi)  # inches around the axes for ticks, title and legend
-    fig = plt.figure(figsize=(w_in + 2.2 * margin, h_in + margin), dpi=dpi)
+    fig = Figure(figsize=(w_in + 2.2 * margin, h_in + margin), dpi=dpi)
+    FigureCanvasAgg(fig)
     W, H = fig.get_size_inches()
     ax = fig.add_axes((0.7 * margin / W, 0.45 * margin / H, w_in / W, h_in / H))
     fs = max(6.0, px(LABEL_PX))
@@ -215,7 +218,6 @@ def render_plan(plan, path: str | Path, *, title: str | None = None, motion=None
     ax.legend(handles=[Patch(color=c, label=m) for m, c in COLOURS.items()],
               loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=tick, borderaxespad=0)
     fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.08)
-    plt.close(fig)
 
 
 def _turn_to_map(ax, ws, width: float, height: float) -> None:
