@@ -199,7 +199,8 @@ def optima(folder: Path) -> dict[str, float]:
 def part_tsplib(folder: Path, limit: float, max_n: int) -> list[str]:
     opt = optima(folder)
     out = [f"## TSPLIB: `ils` alone vs OR-Tools routing, {limit:g} s each", "",
-           "| instance | type | n | optimum | ils gap | ils s | ortools gap | ortools s |",
+           "| instance | type | n | optimum | ils gap | ils s (CPU s) | ortools gap | "
+           "ortools s (CPU s) |",
            "|---|---|---|---|---|---|---|---|"]
     rows = []
     for name, best in opt.items():
@@ -212,10 +213,10 @@ def part_tsplib(folder: Path, limit: float, max_n: int) -> list[str]:
         rows.append((inst.dimension, name, inst, best))
     for n, name, inst, best in sorted(rows, key=lambda r: (r[0], r[1])):
         p = inst.problem
-        il, t_il = timed(p, "ils", time_limit=limit, seed=0)
-        ot, t_ot = timed(p, "ortools", time_limit=limit, seed=0)
+        il, t_il, c_il = timed_cpu(p, "ils", time_limit=limit, seed=0)
+        ot, t_ot, c_ot = timed_cpu(p, "ortools", time_limit=limit, seed=0)
         out.append(f"| {name} | {inst.type} | {n} | {best:.0f} | {pct(il.cost, best)} | "
-                   f"{t_il:.1f} | {pct(ot.cost, best)} | {t_ot:.1f} |")
+                   f"{t_il:.1f} ({c_il:.1f}) | {pct(ot.cost, best)} | {t_ot:.1f} ({c_ot:.1f}) |")
         print(out[-1], file=sys.stderr, flush=True)
     return out + [""]
 

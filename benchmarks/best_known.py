@@ -9,10 +9,13 @@ nodes) for ``--runs`` runs, or with any LKH parameter set by ``--lkh-param KEY=V
 (dense or sparse; at 10,000 tiles no dense LKH fits in memory); ``--by nearest+2opt+oropt``:
 that chain to its local optimum (on a sparse problem it prices any arc it needs on demand,
 which the ILS's fixed arc table does not); ``--by lkh-parts`` (sparse instances): the
-project's ``lkh`` solver by decomposition (``solvers.lkh_parts``: sparse nearest, consecutive
-parts of ``--part-size`` nodes each solved by LKH with its ends fixed, stitched) for
-``--time-limit`` seconds, with ``--no-polish`` returning the stitched LKH tour untouched by
-``ils``. Each records the tour cost
+project's ``lkh`` solver by decomposition (``solvers.lkh_parts``: an initial order --
+``--init nearest``, the sparse nearest neighbour, or ``--init zigzag``, boustrophedon rows
+over the tiles' coordinates, whose consecutive parts are compact blocks of rows -- cut into
+consecutive parts of ``--part-size`` nodes, each solved by LKH with its ends fixed, stitched)
+for ``--time-limit`` seconds a pass, ``--passes`` times (each pass after the first starts
+from the last tour turned by 0.618 of a part, so the new parts straddle the old boundaries), with
+``--no-polish`` returning the stitched LKH tour untouched by ``ils``. Each records the tour cost
 (exact, in the problem's own units), how it was produced and the time in
 ``benchmarks/results/best_known.json``: every run is kept, and ``best`` is the lowest, which
 ``bench_tours.py`` reads for its gaps.
@@ -20,7 +23,7 @@ parts of ``--part-size`` nodes each solved by LKH with its ends fixed, stitched)
     python benchmarks/best_known.py --by lkh --instances room1500-s0,room3000-s0 --time-limit 1500
     python benchmarks/best_known.py --by ils --instances room1500-s0,sparse10000-s0 --time-limit 600
     python benchmarks/best_known.py --by lkh-parts --instances sparse10000-s0 --part-size 2500 \
-        --no-polish --runs 1 --max-trials 3000 --time-limit 1500
+        --init nearest --passes 3 --no-polish --runs 1 --max-trials 1000 --time-limit 900
     python benchmarks/best_known.py --by lkh --instances room3000-s0 --runs 3 --time-limit 1500 \
         --lkh-param INITIAL_PERIOD=300 --lkh-param MAX_CANDIDATES=6 --lkh-param MAX_TRIALS=3000
 """
@@ -109,20 +112,51 @@ def long_run(problem, solver: str, time_limit: float, seed: int):
     return res.cost, f"{solver} seed={seed}{limit}", wall, cpu
 
 
-def long_lkh_parts(problem, time_limit: float, seed: int, **opts):
-    """The ``lkh`` solver (by decomposition on a sparse problem) with ``opts``; the CPU time
-    is this process's only (LKH runs in child processes)."""
-    from solvers import solve
+def long_lkh_parts(problem, time_limit: float, seed: int, init: str, passes: int = 1,
+                   **opts):
+    """The ``lkh`` solver by decomposition (``solvers.lkh_parts.lkh_sparse``) with ``opts``,
+    from ``init`` (``nearest``: the solver's own sparse nearest; ``zigzag``: boustrophedon
+    rows, grid spacing the median nearest-neighbour distance, as ``solvers.sweep``), for
+    ``passes`` passes of ``time_limit`` seconds each: every pass after the first starts from
+    the previous pass's tour turned by 0.618 of a part, so its parts straddle the previous
+    boundaries (a closed tour only). The CPU time is this process's only (LKH runs in child
+    processes)."""
+    import solvers
     from solvers.ils import warm
+    from solvers.lkh_parts import lkh_sparse
+    from solvers.sweep import _cell, zigzag_rank
 
+    solvers.check("lkh", time_limit=time_limit, seed=seed, **opts)
+    if passes > 1 and (not problem.closed or problem.start is not None):
+        raise SystemExit("best_known: --passes > 1 turns the tour, so needs a closed problem "
+                         "without a fixed start")
     warm()
     t0 = time.perf_counter()
     c0 = time.process_time()
-    res = solve(problem, "lkh", seed=seed, time_limit=time_limit, **opts)
+    order = None
+    if init == "zigzag":
+        order = tuple(int(v) for v in zigzag_rank(problem.coords, _cell(problem.coords, None)))
+    costs, messages = [], []
+    n_parts = -(-problem.n // int(opts.get("part_size", 1000)))
+    shift = round(0.618 * problem.n / n_parts)  # golden ratio: no two passes cut alike
+    for k in range(passes):
+        if k:
+            order = tuple(int(v) for v in np.roll(np.asarray(order), -shift))
+        # the solver itself: `solve` takes no init for lkh (its dense path would ignore it)
+        res = lkh_sparse(problem, init=order, time_limit=time_limit,
+                         rng=np.random.default_rng(seed + k), **opts)
+        if not res.order:
+            raise SystemExit(f"best_known: lkh-parts pass {k + 1} gave no tour: {res.message}")
+        order = res.order
+        costs.append(problem.cost_of(order))
+        messages.append(f"pass {k + 1} ({time.perf_counter() - t0:.0f} s): {res.message}")
+        print(f"  pass {k + 1}: {costs[-1]:.6g} ({time.perf_counter() - t0:.0f} s)", flush=True)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     params = " ".join(f"{k}={v}" for k, v in {"seed": seed, "time_limit": time_limit,
+                                               "init": init, "passes": passes,
                                                **opts}.items())
-    return res.cost, f"lkh {params}; its message: {res.message}", wall, cpu
+    return (costs[-1], f"lkh {params}; costs by pass {[round(c, 2) for c in costs]}; "
+            + " | ".join(messages), wall, cpu)
 
 
 def lkh_params(pairs: list[str]) -> str:
@@ -174,6 +208,10 @@ def main(argv=None) -> int:
     ap.add_argument("--part-size", type=int, default=2500, help="lkh-parts: nodes per part")
     ap.add_argument("--max-trials", type=int, default=None, help="lkh-parts: LKH MAX_TRIALS "
                     "per part (default: the solver's size-chosen one)")
+    ap.add_argument("--init", choices=("nearest", "zigzag"), default="nearest",
+                    help="lkh-parts: the order cut into parts")
+    ap.add_argument("--passes", type=int, default=1,
+                    help="lkh-parts: passes, each from the last tour turned by 0.618 of a part")
     ap.add_argument("--no-polish", action="store_true",
                     help="lkh-parts: return the stitched LKH tour, no ils polish")
     args = ap.parse_args(argv)
@@ -188,8 +226,9 @@ def main(argv=None) -> int:
                   if extra else "default parameters (subgradient ascent on)"))
         elif args.by == "lkh-parts":
             cost, params, wall, cpu = long_lkh_parts(
-                p, args.time_limit, args.seed, runs=args.runs, part_size=args.part_size,
-                max_trials=args.max_trials, polish=not args.no_polish)
+                p, args.time_limit, args.seed, args.init, args.passes, runs=args.runs,
+                part_size=args.part_size, max_trials=args.max_trials,
+                polish=not args.no_polish)
             by = ("LKH-3 (elkai 2.0.1) by the project's decomposition (solvers.lkh_parts), "
                   + ("no ils polish" if args.no_polish else "then polished by ils"))
         else:

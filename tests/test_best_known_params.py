@@ -24,3 +24,26 @@ def test_bad_or_owned_parameters_are_refused(bad):
 def test_lkh_param_needs_by_lkh():
     with pytest.raises(SystemExit):
         best_known.main(["--by", "ils", "--lkh-param", "MAX_TRIALS=5", "--instances", "x"])
+
+
+def test_lkh_parts_passes_never_get_worse_and_are_recorded_exactly():
+    pytest.importorskip("elkai")
+    import numpy as np
+
+    from solvers import Problem, SparseProblem
+
+    rng = np.random.default_rng(0)
+    xy = rng.random((120, 2)) * 10
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    c = d * (1 + 0.3 * rng.random(120))
+    sp = SparseProblem.from_dense(Problem(c, closed=True, features=xy), 8)
+    one = best_known.long_lkh_parts(sp, 20, 1, "nearest", 1, runs=1, part_size=40,
+                                    max_trials=40, polish=False)
+    three = best_known.long_lkh_parts(sp, 20, 1, "nearest", 3, runs=1, part_size=40,
+                                      max_trials=40, polish=False)
+    assert three[0] <= one[0] + 1e-9
+    assert "passes=3" in three[1] and "no polish (polish=False)" in three[1]
+    assert three[1].count("pass ") >= 3
+    zig = best_known.long_lkh_parts(sp, 20, 1, "zigzag", 1, runs=1, part_size=40,
+                                    max_trials=40, polish=False)
+    assert "initial order by the given order" in zig[1]
