@@ -3,7 +3,11 @@
 ``auto`` works region by region: a region whose wedge count is a multiple of 4 and that
 has at most ``exact_max_tiles`` tiles is tiled exactly by CP-SAT (the optimising tiler);
 if that proves impossible or runs out of time, or the region is larger, it gets the
-maximum-coverage tiler. Each region's method is recorded in ``Tiling.stats["regions"]``.
+maximum-coverage tiler. A region above ``exact_max_tiles`` tiles then gets the windowed
+CP-SAT pass (:func:`htetran_opt.tiling.windows.improve_windows`:
+the same shape/heading-change objective as ``cpsat``, window by window, coverage unchanged)
+unless ``windows=False``. Each region's method is recorded in ``Tiling.stats["regions"]``,
+with the window pass's statistics under ``"windows"``.
 """
 
 from __future__ import annotations
@@ -19,15 +23,18 @@ from htetran_opt.tiling.check import check_tiling
 from htetran_opt.tiling.coverage import tile_coverage
 from htetran_opt.tiling.cpsat import tile_cpsat
 from htetran_opt.tiling.model import Candidates, Tiling, candidates
+from htetran_opt.tiling.windows import improve_windows
 
 METHODS = ("auto", "backtrack", "cpsat", "coverage")
 
 __all__ = ["METHODS", "Candidates", "Tiling", "candidates", "check_tiling", "tile",
-           "tile_backtrack", "tile_coverage", "tile_cpsat", "merge"]
+           "tile_backtrack", "tile_coverage", "tile_cpsat", "merge", "improve_windows"]
 
 
 def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: int = 0,
-         exact_max_tiles: int = 300) -> Tiling:
+         exact_max_tiles: int = 300, windows: bool = True) -> Tiling:
+    """Tile ``ws`` with ``method`` (see the module docstring); ``windows`` (``auto`` only):
+    the windowed CP-SAT pass on large regions' coverage tilings, False to leave it out."""
     if method not in METHODS:
         raise TilingError(
             f"unknown tiling method {method!r} (expected one of {', '.join(METHODS)})")
@@ -38,12 +45,13 @@ def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: 
     elif method == "coverage":
         result = tile_coverage(ws, time_limit=time_limit, seed=seed)
     else:
-        result = _auto(ws, time_limit, seed, exact_max_tiles)
+        result = _auto(ws, time_limit, seed, exact_max_tiles, windows)
     check_tiling(result)
     return result
 
 
-def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int) -> Tiling:
+def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int,
+          windows: bool = True) -> Tiling:
     labels, k = ws.regions()
     parts, records = [], []
     t0 = time.perf_counter()
@@ -66,8 +74,15 @@ def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int) -> 
         if part is None:
             part = tile_coverage(sub, time_limit=time_limit, seed=seed)
             record["method"] = "coverage"
+            capped = bool(part.stats.get("wall_capped", False))
+            if windows and size // 4 > exact_max_tiles:
+                part = improve_windows(part, seed=seed)
+                record["windows"] = dict(part.stats["windows"])
+                capped = capped or record["windows"]["capped"]
+        else:
+            capped = bool(part.stats.get("wall_capped", False))
         record["uncovered_wedges"] = len(part.uncovered)
-        record["wall_capped"] = bool(part.stats.get("wall_capped", False))
+        record["wall_capped"] = capped
         parts.append(part)
         records.append(record)
     merged = merge(ws, parts, "auto")
