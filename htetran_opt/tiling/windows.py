@@ -198,40 +198,46 @@ def _solve_window(cand, local, released, rel, owner, a, b, weights, time_limit, 
     from ortools.sat.python import cp_model
 
     model = cp_model.CpModel()
-    x = [model.NewBoolVar("") for _ in range(len(local))]
-    on = np.isin(local, released)
+    x = [model.new_bool_var("") for _ in range(len(local))]
     by_wedge: dict[int, list[int]] = {}
     for i, ws4 in enumerate(cand.wedges[local].tolist()):
         for w in ws4:
             by_wedge.setdefault(w, []).append(i)
     for w in np.flatnonzero(rel).tolist():
-        model.AddExactlyOne(x[i] for i in by_wedge[w])
-    for i, v in enumerate(on.tolist()):
-        model.AddHint(x[i], v)
-    terms = []
+        model.add_exactly_one([x[i] for i in by_wedge[w]])
+    for xi, v in zip(x, np.isin(local, released).tolist(), strict=True):
+        model.add_hint(xi, v)
+    obj_vars, obj_coefs, constant = [], [], 0
     for vals, weight, _ in weights:
         if not weight:
             continue
-        # per released wedge: value -> the sum of the placements on it with that value
-        ind: dict[int, dict[int, object]] = {}
+        lv = vals[local].tolist()
+        # per released wedge: value -> the placements on it with that value
+        ind: dict[int, dict[int, list]] = {}
         for w, rows in by_wedge.items():
             groups: dict[int, list] = {}
             for i in rows:
-                groups.setdefault(int(vals[local[i]]), []).append(x[i])
-            ind[w] = {v: sum(g) for v, g in groups.items()}
+                groups.setdefault(lv[i], []).append(x[i])
+            ind[w] = groups
+        val_of = vals[np.maximum(owner, 0)]
         for p, q in zip(a.tolist(), b.tolist(), strict=True):
             if rel[p] and rel[q]:
-                diff = model.NewBoolVar("")
-                for v, expr in ind[p].items():
-                    model.Add(expr - ind[q].get(v, 0) <= diff)
-                model.AddHint(diff, bool(vals[owner[p]] != vals[owner[q]]))
-                terms.append(weight * diff)
+                diff = model.new_bool_var("")
+                for v, on_p in ind[p].items():
+                    on_q = ind[q].get(v, [])
+                    model.add(cp_model.LinearExpr.weighted_sum(
+                        on_p + on_q + [diff], [1] * len(on_p) + [-1] * len(on_q) + [-1]) <= 0)
+                model.add_hint(diff, bool(val_of[p] != val_of[q]))
+                obj_vars.append(diff)
+                obj_coefs.append(weight)
             else:  # one side is a fixed tile (or uncovered: no cost)
                 free_side, fixed = (p, q) if rel[p] else (q, p)
                 if owner[fixed] < 0:
                     continue
-                terms.append(weight * (1 - ind[free_side].get(int(vals[owner[fixed]]), 0)))
-    model.Minimize(sum(terms))
+                same = ind[free_side].get(int(val_of[fixed]), [])  # weight * (1 - sum(same))
+                constant += weight
+                obj_vars += same
+                obj_coefs += [-weight] * len(same)
+    model.minimize(cp_model.LinearExpr.weighted_sum(obj_vars, obj_coefs) + constant)
     picked, info = _solve(model, x, time_limit, seed, 1, LINEARIZATION)
     return (None if picked is None else local[picked]), info["status"] == "OPTIMAL"
-
