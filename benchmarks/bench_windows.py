@@ -2,12 +2,15 @@
 without the window pass.
 
 Per generated floor and size: ``tile(ws, windows=False)`` (the coverage tiler alone on regions
-above ``exact_max_tiles``) against ``tile(ws)`` (then the window pass); for each the tiling
-objective (4 x shape + 1 x heading changes between neighbouring wedges, as ``tile_cpsat``
-counts it), the tiling's CPU and wall time, then a plan of that tiling with the default
-solver (``--objectives``: cost-weight and/or time) and its sequential trajectory: shape
-changes along the tour, straight same-shape runs (>= 3 tiles in a row of one shape and
-heading, each step the same vector), trajectory time [s] and motion energy [J].
+above ``exact_max_tiles``) against ``tile(ws)`` (then the window pass), both with
+``time_limit=--tiling-time-limit`` (120 s, not plan's 5 s: the coverage repair is then not cut
+by its CPU cap, so both start from the same coverage tiling; "(capped)" marks a tiling that
+was cut, by either cap). For each: the tiling objective (4 x shape + 1 x heading changes
+between neighbouring wedges, as ``tile_cpsat`` counts it), the tiling's CPU and wall time;
+then a plan of that tiling with the default solver (``--objectives``: cost-weight and/or
+time) and its sequential trajectory: shape changes along the tour, straight same-shape runs
+(>= 3 tiles in a row of one shape and heading, each step the same vector), trajectory time
+[s] and motion energy [J].
 
 Floors: ``warehouse`` (a square hall of shelving racks whose long sides end half a cell
 into a cell, so the aisles are edged by lone wedges, as a shelf map read at any offset is),
@@ -90,7 +93,8 @@ def tour_shape_stats(p) -> dict:
     return {"tour_shape_changes": changes, "straight_runs": runs, "tiles_in_runs": in_runs}
 
 
-def one_case(kind: str, n: int, seed: int, windows: bool, objectives: list[str]) -> list[dict]:
+def one_case(kind: str, n: int, seed: int, windows: bool, objectives: list[str],
+             time_limit: float) -> list[dict]:
     from htetran_opt.model.robot import load_robot
     from htetran_opt.motion.assemble import plan_motion
     from htetran_opt.planning.params import PlanParams
@@ -101,7 +105,7 @@ def one_case(kind: str, n: int, seed: int, windows: bool, objectives: list[str])
     robot = load_robot()
     ws = make_floor(kind, n, seed, robot.cell_size_m)
     c0, t0 = time.process_time(), time.perf_counter()
-    tiling = tile(ws, seed=seed, windows=windows)
+    tiling = tile(ws, seed=seed, windows=windows, time_limit=time_limit)
     cpu, wall = time.process_time() - c0, time.perf_counter() - t0
     obj = tiling_changes(tiling)
     win = [r["windows"] for r in tiling.stats["regions"] if "windows" in r]
@@ -109,7 +113,8 @@ def one_case(kind: str, n: int, seed: int, windows: bool, objectives: list[str])
             "uncovered": len(tiling.uncovered), **obj, "tiling_cpu_s": cpu,
             "tiling_wall_s": wall, "windows_solved": sum(w["windows"] for w in win),
             "windows_improved": sum(w["improved"] for w in win),
-            "windows_capped": any(w["capped"] for w in win)}
+            "windows_capped": any(w["capped"] for w in win),
+            "tiling_capped": any(r["wall_capped"] for r in tiling.stats["regions"])}
     rows = []
     for objective in objectives:
         t1 = time.perf_counter()
@@ -170,7 +175,7 @@ def render(rows: list[dict], command: str) -> str:
             f"| {r['uncovered']} | {r['objective']} | {r['shape_changes']} | "
             f"{r['heading_changes']} | {r['tiling_cpu_s']:.1f} | {r['tiling_wall_s']:.1f} | "
             f"{r['windows_solved']} / {r['windows_improved']}"
-            f"{' (capped)' if r['windows_capped'] else ''} | {r['objective_plan']} | "
+            f"{' (capped)' if r['tiling_capped'] else ''} | {r['objective_plan']} | "
             f"{r['tour_shape_changes']} | {r['straight_runs']} ({r['tiles_in_runs']}) | "
             f"{r['time_s']:.1f} | {r['motion_energy_J']:.0f} |")
     out += ["", "Change with windows (on against off, same floor and plan objective):", "",
@@ -198,6 +203,9 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default="2500,10000")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--objectives", default="cost-weight")
+    ap.add_argument("--tiling-time-limit", type=float, default=120.0,
+                    help="tile(time_limit=): 120 s keeps the coverage repair's CPU cap from "
+                         "cutting it, so both rows of a floor start from the same tiling")
     ap.add_argument("--out", type=Path, default=None)
     ap.add_argument("--sweep", default=None, metavar="SPAN:STRIDE:LIMIT:PASSES,...",
                     help="instead: window settings against each other on the first map and "
@@ -216,7 +224,8 @@ def main(argv=None) -> int:
     for kind in args.maps.split(","):
         for n in (int(s) for s in args.sizes.split(",")):
             for windows in (False, True):
-                for row in one_case(kind, n, args.seed, windows, objectives):
+                for row in one_case(kind, n, args.seed, windows, objectives,
+                                    args.tiling_time_limit):
                     rows.append(row)
                     print(json.dumps(row), flush=True)
                     if log:
