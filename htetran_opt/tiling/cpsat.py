@@ -2,15 +2,16 @@
 
 Exact: one Bool per placement, exactly one per free wedge; the objective counts shape
 changes across neighbouring wedges of different tiles (the later tour pays an energy for
-every change of shape between neighbours), plus a small weight on heading changes.
+every change of shape between neighbours), plus a small weight on heading changes, through
+difference indicators whose LP is tight enough to prove the optimum of rooms of about 100
+tiles (:func:`_change_terms`); an exact cover found first is the optimisation's hint.
 Coverage: at most one per wedge, maximise the covered wedges.
 
 Reproducibility: CP-SAT runs single-threaded by default (``workers=1``) and stops on
 *deterministic* time (``time_limit`` is in CP-SAT's deterministic units, about a second each
 on these machines), so the same seed gives the same tiling whatever the load. Several workers
-find better objectives (scenario2: 96 against 107 shape/heading changes) but even with
-``interleave_search`` they were seen to return a different tiling under load (OR-Tools
-9.15), so they are opt-in.
+are opt-in: even with ``interleave_search`` they were seen to return a different tiling under
+load (OR-Tools 9.15).
 A wall-clock cap of ``3 * time_limit + 10`` s guards against pathological models; a run cut by
 it is flagged in the stats (``wall_capped``) because it is no longer reproducible.
 """
@@ -51,9 +52,12 @@ def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers
                cand: Candidates | None = None, linearization: int = 2) -> Tiling:
     """Exact cover that prefers neighbouring tiles of equal shape and heading.
 
-    ``linearization``: CP-SAT's ``linearization_level``; 2 (default) keeps the LP of the
-    change indicators, which proves the built-in maps optimal (scenario1 in 0.2, scenario2
-    in 0.9 deterministic units; level 1 does not prove either in 5)."""
+    CP-SAT first finds any exact cover (no objective), the hint of the optimisation.
+    ``linearization``: CP-SAT's ``linearization_level`` of the optimisation; 2 (default)
+    keeps the LP of the difference indicators (:func:`_change_terms`), with CP-SAT's extra
+    cuts off (``cut_level`` 0: they slowed the proofs 2-5x here). That proves scenario1 and
+    scenario2 optimal in 0.3 and 0.6 deterministic units; the former formulation at level 1
+    proved neither in 5."""
     from ortools.sat.python import cp_model
 
     cand = candidates(ws, morphologies=morphologies) if cand is None else cand
@@ -74,21 +78,17 @@ def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers
     # the optimisation, which then starts from a tiling however large the model
     chosen, info = _solve(model, x, time_limit, seed, workers, 1)
     if chosen is not None and (shape_weight or heading_weight):
-        first = info
-        hint = np.zeros(len(cand), dtype=np.int64)
-        hint[chosen] = 1
+        cover = info
         terms, indicators = _change_terms(model, x, by_wedge, cand, ws.free, shape_weight,
                                           heading_weight)
         model.Minimize(sum(terms))
-        for i, v in enumerate(hint.tolist()):
-            model.AddHint(x[i], v)
-        for t, on_a, on_b in indicators:  # each indicator at its value in the hint
-            model.AddHint(t, max(0, int(hint[on_a].sum() - hint[on_b].sum())))
-        left = max(float(time_limit) - first["deterministic_time"], 0.05 * float(time_limit))
-        chosen, info = _solve(model, x, left, seed, workers, linearization)
-        info["first_cover"] = {k: first[k] for k in ("status", "wall_time_s",
+        _hint(model, x, indicators, chosen, len(cand))
+        left = max(float(time_limit) - cover["deterministic_time"], 0.05 * float(time_limit))
+        chosen, info = _solve(model, x, left, seed, workers, linearization, cuts=False)
+        info["first_cover"] = {k: cover[k] for k in ("status", "wall_time_s",
                                                       "deterministic_time")}
-        info["wall_time_s"] += first["wall_time_s"]
+        info["wall_time_s"] += cover["wall_time_s"]
+        info["deterministic_time"] += cover["deterministic_time"]
     if chosen is None:
         raise TilingError(f"CP-SAT found no exact tiling ({info['status']} after "
                           f"{info['wall_time_s']:.1f} s)")
@@ -136,6 +136,17 @@ def _change_terms(model, x, by_wedge, cand: Candidates, free: np.ndarray, shape_
     return terms, indicators
 
 
+def _hint(model, x, indicators, chosen: np.ndarray, n: int) -> None:
+    """Hint the placements ``chosen`` (every other 0) and each indicator at its value there."""
+    on = np.zeros(n, dtype=np.int64)
+    on[chosen] = 1
+    model.clear_hints()
+    for var, v in zip(x, on.tolist(), strict=True):
+        model.AddHint(var, v)
+    for t, on_a, on_b in indicators:
+        model.AddHint(t, max(0, int(on[on_a].sum() - on[on_b].sum())))
+
+
 def _b2_heading(cand: Candidates) -> np.ndarray:
     return cand.wedges[:, 1] % 4
 
@@ -173,12 +184,16 @@ def cover_max_cpsat(ws: Workspace, *, allowed: np.ndarray | None = None,
     return _solve(model, x, time_limit, seed, workers, linearization) + (cand,)
 
 
-def _solve(model, x, time_limit, seed, workers, linearization: int = 1):
+def _solve(model, x, time_limit, seed, workers, linearization: int = 1, cuts: bool = True):
+    """Solve on one worker (by default) and deterministic time; ``cuts=False``: no cuts
+    beyond the LP of the model (CP-SAT's ``cut_level`` 0)."""
     from ortools.sat.python import cp_model
 
     solver = cp_model.CpSolver()
     params = solver.parameters
     params.linearization_level = int(linearization)
+    if not cuts:
+        params.cut_level = 0
     params.max_deterministic_time = float(time_limit)
     params.max_time_in_seconds = 3.0 * float(time_limit) + 10.0
     params.random_seed = seed32(seed)  # CP-SAT takes a 31-bit seed
