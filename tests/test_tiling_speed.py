@@ -109,3 +109,22 @@ def test_large_region_gets_a_tiling_from_the_hint(robot):
     check_tiling(t)
     assert t.exact and t.n_covered == room.n_free == 4 * 134
     assert t.stats["objective"] >= _changes(t)
+
+
+def test_optimisation_without_solution_keeps_the_first_cover(robot, monkeypatch):
+    from htetran_opt.tiling import cpsat
+
+    solve = cpsat._solve
+
+    def no_solution_when_optimising(model, x, time_limit, seed, workers, linearization=1,
+                                    cuts=True):
+        chosen, info = solve(model, x, time_limit, seed, workers, linearization, cuts)
+        return (None, dict(info, status="UNKNOWN", objective=None)) if not cuts else (chosen,
+                                                                                      info)
+
+    monkeypatch.setattr(cpsat, "_solve", no_solution_when_optimising)
+    ws = load_map("scenario2", robot.cell_size_m)
+    t = tile_cpsat(ws, time_limit=0.5)
+    check_tiling(t)
+    assert t.exact and t.n_covered == ws.n_free
+    assert t.stats["kept_first_cover"] and t.stats["objective"] is None

@@ -52,7 +52,9 @@ def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers
                cand: Candidates | None = None, linearization: int = 2) -> Tiling:
     """Exact cover that prefers neighbouring tiles of equal shape and heading.
 
-    CP-SAT first finds any exact cover (no objective), the hint of the optimisation.
+    CP-SAT first finds any exact cover (no objective), the hint of the optimisation, which
+    gets the rest of ``time_limit`` (at least 5 % of it); should it find no solution in that
+    time, the first cover is the result (``stats["kept_first_cover"]``, objective None).
     ``linearization``: CP-SAT's ``linearization_level`` of the optimisation; 2 (default)
     keeps the LP of the difference indicators (:func:`_change_terms`), with CP-SAT's extra
     cuts off (``cut_level`` 0: they slowed the proofs 2-5x here). That proves scenario1 and
@@ -84,7 +86,11 @@ def tile_cpsat(ws: Workspace, *, time_limit: float = 5.0, seed: int = 0, workers
         model.Minimize(sum(terms))
         _hint(model, x, indicators, chosen, len(cand))
         left = max(float(time_limit) - cover["deterministic_time"], 0.05 * float(time_limit))
-        chosen, info = _solve(model, x, left, seed, workers, linearization, cuts=False)
+        got, info = _solve(model, x, left, seed, workers, linearization, cuts=False)
+        if got is not None:
+            chosen = got
+        else:  # no solution in its time (its hint not taken): the cover stays, said so
+            info["kept_first_cover"] = True
         info["first_cover"] = {k: cover[k] for k in ("status", "wall_time_s",
                                                       "deterministic_time")}
         info["wall_time_s"] += cover["wall_time_s"]
