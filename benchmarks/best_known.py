@@ -10,8 +10,10 @@ nodes) for ``--runs`` runs, or with any LKH parameter set by ``--lkh-param KEY=V
 that chain to its local optimum (on a sparse problem it prices any arc it needs on demand,
 which the ILS's fixed arc table does not); ``--by lkh-parts`` (sparse instances): the
 project's ``lkh`` solver by decomposition (``solvers.lkh_parts``: an initial order --
-``--init nearest``, the sparse nearest neighbour, or ``--init zigzag``, boustrophedon rows
-over the tiles' coordinates, whose consecutive parts are compact blocks of rows -- cut into
+``--init nearest``, the sparse nearest neighbour; ``--init zigzag``, boustrophedon rows over
+the tiles' coordinates, whose consecutive parts are blocks of rows; or ``--init ushape``, a
+closed boustrophedon, up the left half of the tiles and down the right half, whose
+consecutive parts are compact blocks and whose closing arc is short -- cut into
 consecutive parts of ``--part-size`` nodes, each solved by LKH with its ends fixed, stitched)
 for ``--time-limit`` seconds a pass, ``--passes`` times (each pass after the first starts
 from the last tour turned by 0.618 of a part, so the new parts straddle the old boundaries), with
@@ -23,7 +25,7 @@ from the last tour turned by 0.618 of a part, so the new parts straddle the old 
     python benchmarks/best_known.py --by lkh --instances room1500-s0,room3000-s0 --time-limit 1500
     python benchmarks/best_known.py --by ils --instances room1500-s0,sparse10000-s0 --time-limit 600
     python benchmarks/best_known.py --by lkh-parts --instances sparse10000-s0 --part-size 2500 \
-        --init nearest --passes 3 --no-polish --runs 1 --max-trials 1000 --time-limit 900
+        --init ushape --passes 2 --no-polish --runs 1 --max-trials 1000 --time-limit 900
     python benchmarks/best_known.py --by lkh --instances room3000-s0 --runs 3 --time-limit 1500 \
         --lkh-param INITIAL_PERIOD=300 --lkh-param MAX_CANDIDATES=6 --lkh-param MAX_TRIALS=3000
 """
@@ -112,11 +114,33 @@ def long_run(problem, solver: str, time_limit: float, seed: int):
     return res.cost, f"{solver} seed={seed}{limit}", wall, cpu
 
 
+def u_order(xy: np.ndarray, cell: float) -> np.ndarray:
+    """A closed boustrophedon: the tiles left of the median x in rows along x from the lowest
+    row up, then those right of it from the highest row down (``solvers.sweep.zigzag_rank``
+    on each half), each half's first row swept in the direction (of the four) that makes the
+    step between the halves plus the closing step shortest."""
+    from solvers.sweep import zigzag_rank
+
+    left = np.flatnonzero(xy[:, 0] < np.median(xy[:, 0]))
+    right = np.setdiff1d(np.arange(len(xy)), left)
+    best, best_gap = None, np.inf
+    for fl in (1.0, -1.0):
+        up = left[zigzag_rank(xy[left] * np.array([fl, 1.0]), cell)]
+        for fr in (1.0, -1.0):  # y flipped: highest row first
+            down = right[zigzag_rank(xy[right] * np.array([fr, -1.0]), cell)]
+            gap = (np.hypot(*(xy[down[0]] - xy[up[-1]]))
+                   + np.hypot(*(xy[up[0]] - xy[down[-1]])))
+            if gap < best_gap:
+                best, best_gap = np.concatenate([up, down]), gap
+    return best
+
+
 def long_lkh_parts(problem, time_limit: float, seed: int, init: str, passes: int = 1,
                    **opts):
     """The ``lkh`` solver by decomposition (``solvers.lkh_parts.lkh_sparse``) with ``opts``,
     from ``init`` (``nearest``: the solver's own sparse nearest; ``zigzag``: boustrophedon
-    rows, grid spacing the median nearest-neighbour distance, as ``solvers.sweep``), for
+    rows, grid spacing the median nearest-neighbour distance, as ``solvers.sweep``;
+    ``ushape``: ``u_order``), for
     ``passes`` passes of ``time_limit`` seconds each: every pass after the first starts from
     the previous pass's tour turned by 0.618 of a part, so its parts straddle the previous
     boundaries (a closed tour only). The CPU time is this process's only (LKH runs in child
@@ -136,6 +160,8 @@ def long_lkh_parts(problem, time_limit: float, seed: int, init: str, passes: int
     order = None
     if init == "zigzag":
         order = tuple(int(v) for v in zigzag_rank(problem.coords, _cell(problem.coords, None)))
+    elif init == "ushape":
+        order = tuple(int(v) for v in u_order(problem.coords, _cell(problem.coords, None)))
     costs, messages = [], []
     n_parts = -(-problem.n // int(opts.get("part_size", 1000)))
     shift = round(0.618 * problem.n / n_parts)  # golden ratio: no two passes cut alike
@@ -208,7 +234,7 @@ def main(argv=None) -> int:
     ap.add_argument("--part-size", type=int, default=2500, help="lkh-parts: nodes per part")
     ap.add_argument("--max-trials", type=int, default=None, help="lkh-parts: LKH MAX_TRIALS "
                     "per part (default: the solver's size-chosen one)")
-    ap.add_argument("--init", choices=("nearest", "zigzag"), default="nearest",
+    ap.add_argument("--init", choices=("nearest", "zigzag", "ushape"), default="nearest",
                     help="lkh-parts: the order cut into parts")
     ap.add_argument("--passes", type=int, default=1,
                     help="lkh-parts: passes, each from the last tour turned by 0.618 of a part")

@@ -47,3 +47,15 @@ def test_lkh_parts_passes_never_get_worse_and_are_recorded_exactly():
     zig = best_known.long_lkh_parts(sp, 20, 1, "zigzag", 1, runs=1, part_size=40,
                                     max_trials=40, polish=False)
     assert "initial order by the given order" in zig[1]
+
+
+def test_u_order_is_a_closed_boustrophedon():
+    import numpy as np
+
+    gx, gy = np.meshgrid(np.arange(20.0), np.arange(10.0))
+    xy = np.column_stack([gx.ravel(), gy.ravel()])
+    u = best_known.u_order(xy, 1.0)
+    assert sorted(u.tolist()) == list(range(len(xy)))
+    steps = np.hypot(*(xy[np.roll(u, -1)] - xy[u]).T)  # the closing step included
+    assert steps.max() <= 1.0 + 1e-9  # every step, the closing one too, to a grid neighbour
+    assert (xy[u[: len(u) // 2], 0] < 10).all()  # up the left half first
