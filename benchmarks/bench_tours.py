@@ -105,6 +105,14 @@ def best_known(problem, *costs: float) -> tuple[float, str]:
     return min(found), "this run" if rec is None else "this run (beats the recorded one)"
 
 
+def lkh_gap(problem, cost: float) -> str:
+    """``cost`` against the best recorded LKH run of ``problem`` (independent of ``ils``)."""
+    from best_known import best_lkh
+
+    ref = best_lkh(problem)
+    return "n/a" if ref is None else f"{pct(cost, ref)} ({ref:.6g})"
+
+
 def timed_cpu(problem, name, **kw):
     """``timed`` with the process's CPU time too (the machine may be loaded)."""
     c0 = time.process_time()
@@ -117,9 +125,11 @@ def part_large(sizes, seeds, lkh_limit) -> list[str]:
            "Target: within 1 % of the best known with the tour stage <= 20 s. Best known: "
            "`results/best_known.json` (long LKH-3 and `ils` runs, `benchmarks/best_known.py`) "
            f"or a better tour of this run. LKH: runs=1, size-chosen parameters, "
-           f"{lkh_limit:g} s (when elkai is installed).", "",
+           f"{lkh_limit:g} s (when elkai is installed). \"auto vs LKH ref\": `auto` against "
+           "the best recorded LKH long run alone (independent of `ils`).", "",
            "| instance | n | best known | auto gap | auto s (CPU s) | ils 20 s gap | "
-           "LKH gap | LKH s | target |", "|---|---|---|---|---|---|---|---|---|"]
+           "LKH gap | LKH s | auto vs LKH ref | target |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     for n in sizes:
         for seed in seeds:
             p = room_problem(n, seed)
@@ -136,7 +146,8 @@ def part_large(sizes, seeds, lkh_limit) -> list[str]:
             lkh_cells = ["n/a", "n/a"] if lk is None else [pct(lk.cost, ref), f"{t_lk:.1f}"]
             out.append(f"| {p.name} | {n} | {ref:.6g} ({how}) | {pct(au.cost, ref)} | "
                        f"{t_au:.1f} ({c_au:.1f}) | {pct(il.cost, ref)} | "
-                       + " | ".join(lkh_cells) + f" | {'met' if met else 'not met'} |")
+                       + " | ".join(lkh_cells) + f" | {lkh_gap(p, au.cost)} | "
+                       f"{'met' if met else 'not met'} |")
             print(out[-1], file=sys.stderr, flush=True)
     return out + [""]
 
@@ -165,10 +176,12 @@ def part_sparse(sizes, seeds, limits) -> list[str]:
     out = ["## Sparse tilesets (k = 16 candidates): `auto` (= `ils` there) by budget", "",
            "Target at 10,000 tiles: within 3 % of the best known with the tour stage <= 60 s "
            "(the solver's set-up, pricing its arc table, counts against its limit; building "
-           "the candidate lists is the pipeline's and is timed apart). Best known as above.",
+           "the candidate lists is the pipeline's and is timed apart). Best known as above; "
+           "\"vs LKH ref\": the last budget's tour against the best recorded LKH run alone.",
            "", "| instance | n | lists s | best known | "
-           + " | ".join(f"auto {t:g} s gap | s (CPU s)" for t in limits) + " | target |",
-           "|---|---|---|---|" + "---|---|" * len(limits) + "---|"]
+           + " | ".join(f"auto {t:g} s gap | s (CPU s)" for t in limits)
+           + " | vs LKH ref | target |",
+           "|---|---|---|---|" + "---|---|" * len(limits) + "---|---|"]
     for n in sizes:
         for seed in seeds:
             t0 = time.perf_counter()
@@ -182,7 +195,8 @@ def part_sparse(sizes, seeds, limits) -> list[str]:
                 cells += [pct(r.cost, ref), f"{t:.1f} ({c:.1f})"]
                 met = met or (r.cost <= 1.03 * ref and t <= 60.0)
             out.append(f"| {p.name} | {n} | {t_lists:.1f} | {ref:.6g} ({how}) | "
-                       + " | ".join(cells) + f" | {'met' if met else 'not met'} |")
+                       + " | ".join(cells) + f" | {lkh_gap(p, runs[-1][0].cost)} | "
+                       f"{'met' if met else 'not met'} |")
             print(out[-1], file=sys.stderr, flush=True)
     return out + [""]
 

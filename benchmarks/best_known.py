@@ -84,6 +84,18 @@ def best(problem) -> float | None:
     return entry["best"]
 
 
+def best_lkh(problem) -> float | None:
+    """The best recorded cost of ``problem`` by an LKH run (``by`` starting "LKH": a long
+    LKH-3 run, or LKH by decomposition without ``ils`` polish), the reference independent of
+    the project's ``ils``; None when there is none."""
+    entry = load().get(problem.name)
+    if entry is None or entry.get("fingerprint") != fingerprint(problem):
+        return None
+    costs = [r["cost"] for r in entry["runs"] if r["by"].startswith("LKH")
+             and "polished by ils" not in r["by"]]
+    return min(costs) if costs else None
+
+
 def instance(name: str):
     """``room<n>-s<seed>`` (dense, as ``bench_tours.room_problem``) or ``sparse<n>-s<seed>``
     (``bench_tours.sparse_room``)."""

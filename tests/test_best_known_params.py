@@ -59,3 +59,19 @@ def test_u_order_is_a_closed_boustrophedon():
     steps = np.hypot(*(xy[np.roll(u, -1)] - xy[u]).T)  # the closing step included
     assert steps.max() <= 1.0 + 1e-9  # every step, the closing one too, to a grid neighbour
     assert (xy[u[: len(u) // 2], 0] < 10).all()  # up the left half first
+
+
+def test_best_lkh_counts_only_lkh_runs_without_ils(tmp_path, monkeypatch):
+    import numpy as np
+
+    from solvers import Problem
+
+    monkeypatch.setattr(best_known, "FILE", tmp_path / "best_known.json")
+    p = Problem(np.array([[0.0, 1.0, 2.0], [1.0, 0.0, 1.0], [2.0, 1.0, 0.0]]), name="tiny")
+    assert best_known.best_lkh(p) is None
+    best_known.record(p, 10.0, {"by": "the project's ils, one run"})
+    assert best_known.best_lkh(p) is None and best_known.best(p) == 10.0
+    best_known.record(p, 11.0, {"by": "LKH-3 (elkai 2.0.1), default parameters"})
+    best_known.record(p, 10.5, {"by": "LKH-3 (elkai 2.0.1) by the project's decomposition "
+                                      "(solvers.lkh_parts), then polished by ils"})
+    assert best_known.best_lkh(p) == 11.0 and best_known.best(p) == 10.0
