@@ -82,6 +82,18 @@ def _prices(pricing: MovePricing, sub, src, dst) -> tuple[np.ndarray, np.ndarray
     return t, e
 
 
+def move_values(objective: str, pricing: MovePricing):
+    """``price(tiles, src, dst)``: the objective values of the direct moves ``src[i] ->
+    dst[i]`` between ``tiles``, pure translations priced half way as in the matrix (what pose
+    choice compares configurations by, :func:`htetran_opt.planning.poses.best_configs`)."""
+
+    def price(tiles, src, dst):
+        return combine(objective, pricing, *_prices(pricing, tiles, np.asarray(src),
+                                                    np.asarray(dst)))
+
+    return price
+
+
 def _scale(planned: np.ndarray, bound: np.ndarray) -> np.ndarray:
     """The planner's cost of a move over its lower bound for the move (both in the planner's
     units): 1 for a move as cheap as it can be, more for detours and re-planned moves."""
@@ -91,12 +103,13 @@ def _scale(planned: np.ndarray, bound: np.ndarray) -> np.ndarray:
     return np.clip(s, 1.0, MAX_DETOUR_SCALE)
 
 
-def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray):
+def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray,
+              limit: int = SEARCH_PAIRS):
     """Pairs among ``a -> b`` that have no direct move: (indices, time, energy) of the move the
-    planner makes instead (its lattice search), priced part by part, at most SEARCH_PAIRS."""
+    planner makes instead (its lattice search), priced part by part, at most ``limit``."""
     n = pricer.nodes
     direct = pricer.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
-    todo = np.flatnonzero(~np.isfinite(direct))[:SEARCH_PAIRS]
+    todo = np.flatnonzero(~np.isfinite(direct))[:limit]
     t, e = np.empty(len(todo)), np.empty(len(todo))
     for k, i in enumerate(todo):
         try:
@@ -109,13 +122,19 @@ def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray):
     return todo[ok], t[ok], e[ok]
 
 
-def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, pricer=None):
+def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, pricer=None,
+                      known=None):
     """``problem`` (the region's cost-weight problem, dense or sparse, over the tiles ``sub``)
     with its costs replaced by ``objective``'s; the cost-weight problem itself for
     ``cost-weight``. ``pricer``: the planner's :class:`~htetran_opt.planning.move_costs.
     MovePricer` of the region: near pairs without a direct move are priced as it plans them
     (part by part), other moves scaled by its planned cost over its lower bound; without it
-    every move is priced as the direct move."""
+    every move is priced as the direct move.
+
+    ``known`` (dense only): ``(cost, same)``, the objective matrix of the same tiles in other
+    configurations and a mask (n,) of the tiles whose configuration is unchanged; moves between
+    unchanged tiles keep their known price and only the near moves touching a changed tile are
+    planned part by part (pose choice re-prices its configurations this way)."""
     if objective == COST_WEIGHT:
         return problem
     pricing = MovePricing.of(robot)
@@ -150,17 +169,24 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, p
         # region (a far move the direct price thinks cheap is the first a time tour takes),
         # the near pairs of a larger one
         kk = min(NEAR, n - 1)
-        if n <= ALL_PAIRS_MAX:
+        if n <= ALL_PAIRS_MAX and known is None:
             a, b = src[src != dst], dst[src != dst]
         elif kk > 0:
             _, near = cKDTree(sub.xy).query(sub.xy, k=kk + 1)
             a = np.repeat(np.arange(n), near.shape[1])
             b = np.asarray(near).ravel()
             keep = a != b
+            if known is not None:  # moves between unchanged tiles keep their known price
+                same = np.asarray(known[1], dtype=bool)
+                keep &= ~(same[a] & same[b])
             a, b = a[keep], b[keep]
         if kk > 0:
             sel, ts, es = _searched(pricer, pricing, a, b)
             cost[a[sel], b[sel]] = combine(objective, pricing, ts, es)
+    if known is not None:
+        same = np.asarray(known[1], dtype=bool)
+        both = same[:, None] & same[None, :]
+        cost[both] = np.asarray(known[0], dtype=float)[both]
     np.fill_diagonal(cost, 0.0)
     return solvers.Problem(cost, closed=problem.closed, start=problem.start,
                            features=problem.features, name=problem.name)

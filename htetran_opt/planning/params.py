@@ -125,7 +125,10 @@ class PlanParams:
     seed: int = 0  # one seed for the tiler and the solver (>= 0)
     closed: bool = True  # a closed tour (back to the first tile) or an open path
     travel: str = "geodesic"  # see TRAVEL_MODES
-    pose_choice: bool = False  # choose each tile's configuration together with the order
+    #: choose each tile's configuration together with the order; None: by the objective (on
+    #: for time, energy and weighted:W on regions of at most 2,000 tiles with geodesic travel,
+    #: off for cost-weight), the plan records what it did
+    pose_choice: bool | None = None
     motion: str = "sequential"  # trajectory mode, see MOTION_MODES
     speed: float = 1.0  # in (0, 1]: 1 is time-optimal, less stretches every phase
 
@@ -158,7 +161,8 @@ class PlanParams:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ParamsError("seed", f"expected a non-negative integer, got {self.seed!r}")
         _flag("closed", self.closed)
-        _flag("pose_choice", self.pose_choice)
+        if self.pose_choice is not None:
+            _flag("pose_choice", self.pose_choice)
         s = self.speed
         if isinstance(s, bool) or not isinstance(s, int | float) or not (
                 math.isfinite(s) and MIN_SPEED <= s <= 1):

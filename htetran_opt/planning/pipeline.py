@@ -20,6 +20,7 @@ from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.moves import MoveGraph
 from htetran_opt.planning.move_costs import MovePricer, TileNodes, split_unreachable
+from htetran_opt.planning.objective_poses import objective_poses, reachable_options, replace_tiles
 from htetran_opt.planning.objectives import objective_problem
 from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
     DEFAULT_SOLVER,
@@ -186,15 +187,6 @@ def _choose_poses(model, alt, options, choice, index, result, lengths, closed, i
     return current, alt.take(choice[index])
 
 
-def _replace_tiles(tiles: Tiles, index, sub: Tiles) -> Tiles:
-    fields = {}
-    for name in ("morph", "rot", "blocks", "centroids", "xy", "heading"):
-        arr = getattr(tiles, name).copy()
-        arr[index] = getattr(sub, name)
-        fields[name] = arr
-    return Tiles(**fields)
-
-
 def _tour_moves(order, closed):
     order = list(order)
     pairs = list(zip(order[:-1], order[1:], strict=True))
@@ -308,6 +300,10 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         log.info("%d tile(s) unreachable without a collision", len(unreachable))
     timings["motion_graph"] = time.perf_counter() - t1
     chain = solvers.parse_chain(solver)
+    if pose_choice is None:  # by the objective: on for time, energy and weighted:W
+        pose_choice = (params.objective != "cost-weight" and travel == "geodesic"
+                       and np.bincount(tiling.region).max(initial=0) <= DENSE_MAX_TILES)
+        params = replace(params, pose_choice=bool(pose_choice))
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
         raise HtetranError(f"pose choice needs a dense cost matrix: regions of at most "
                            f"{DENSE_MAX_TILES} tiles")
@@ -315,6 +311,9 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         improver = _polisher(chain)
         alt, owner, choice = alternatives(tiling)
         options = [np.flatnonzero(owner == t) for t in range(len(tiles))]
+        by_objective = params.objective != "cost-weight" and travel == "geodesic"
+        if by_objective:  # configurations the move graph joins to the tile's own
+            options = reachable_options(moves_graph, alt, options, choice)
     tours, region_costs = [], []
     graph = None
     regions = np.unique(tiling.region)
@@ -357,11 +356,22 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             result = _reprice(problem, pricer, result, improver, closed, seed, time_limit)
         tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed, pricer)
         timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
-        if pose_choice:
+        if pose_choice and by_objective and isinstance(problem, solvers.Problem):
+            t1 = time.perf_counter()
+            tour, tiles, before, after = objective_poses(
+                params.objective, robot, model, moves_graph, tiles, alt, options, choice, index,
+                problem, result, tour, closed, improver, seed, time_limit,
+                lambda tl, res, pr, ix=index, rg=r: _region_tour(ws, model, tl, ix, rg, res, None,
+                                                                 closed, pr),
+                _POLISH_OPTIONS.get(improver), solver)
+            log.info("region %d: poses for %s, driven %.6g -> %.6g", r, params.objective,
+                     before, after)
+            timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
+        elif pose_choice:
             t1 = time.perf_counter()
             posed, sub_tiles = _choose_poses(model, alt, options, choice, index, result, lengths,
                                              closed, improver, seed, time_limit)
-            posed_tiles = _replace_tiles(tiles, index, sub_tiles)
+            posed_tiles = replace_tiles(tiles, index, sub_tiles)
             posed_lengths = None if lengths is None else replace(
                 lengths, nodes=waypoint_nodes(ws, lengths.graph, sub_tiles.blocks))
             posed_sub = posed_tiles.take(index)

@@ -53,12 +53,15 @@ def alternatives(tiling: Tiling) -> tuple[Tiles, np.ndarray, np.ndarray]:
     return tiles_from_tiling(expanded), owner, np.array(base, dtype=np.int64)
 
 
-def best_configs(model: EnergyModel, alt: Tiles, options: list[np.ndarray], order,
-                 closed: bool, factor=None) -> tuple[np.ndarray, float]:
+def best_configs(model: EnergyModel | None, alt: Tiles, options: list[np.ndarray], order,
+                 closed: bool, factor=None, price=None) -> tuple[np.ndarray, float]:
     """Optimal configuration per position of ``order`` (indices into ``alt``) and its cost.
 
     ``options[t]``: indices into ``alt`` of tile t's configurations; ``factor[k]``: the
-    translation scale of the k-th move of the tour.
+    translation scale of the k-th move of the tour. Moves are priced by ``model``'s cost
+    weight, or by ``price(alt, src, dst)`` -> (m,) values of the moves ``src[i] -> dst[i]``
+    when given (an objective's prices, :func:`htetran_opt.planning.objectives.move_values`;
+    ``factor`` is then not used: each move drives between the alternatives' own waypoints).
     """
     order = list(order)
     n = len(order)
@@ -68,6 +71,8 @@ def best_configs(model: EnergyModel, alt: Tiles, options: list[np.ndarray], orde
     def move_cost(k):  # (|opts of order[k]|, |opts of order[k+1]|)
         a, b = options[order[k]], options[order[(k + 1) % n]]
         src, dst = np.repeat(a, len(b)), np.tile(b, len(a))
+        if price is not None:
+            return np.asarray(price(alt, src, dst), dtype=float).reshape(len(a), len(b))
         fk = np.full(len(src), factor[k])
         return model.terms(alt, src, dst, fk).sum(axis=0).reshape(len(a), len(b))
 
