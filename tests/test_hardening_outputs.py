@@ -83,9 +83,15 @@ def _assert_interrupted(rc, rest, took, sig, out, before):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupt_during_cpsat_tiling(earlier_plan, sig):
+def test_interrupt_during_cpsat_tiling(earlier_plan, sig, tmp_path):
     out, before = earlier_plan
-    argv = ["plan", "testbed", "--tiling", "cpsat", "--out", out, "--export", "csv"]
+    # two office rooms of 134 and 125 tiles: CP-SAT runs to its 5-unit limit on them (the
+    # built-in maps are proved optimal in under a second, before the signal would come)
+    from htetran_opt.instances import office_floor
+
+    np.save(tmp_path / "rooms.npy", office_floor(0, 150).free.astype(np.uint8))
+    argv = ["plan", tmp_path / "rooms.npy", "--tiling", "cpsat", "--out", out, "--export",
+            "csv"]
     _assert_interrupted(*_interrupt(argv, "tiling ...", sig), sig, out, before)
 
 
