@@ -6,9 +6,10 @@ model. :func:`improve_windows` takes any tiling (in ``auto``: the coverage tiler
 region above ``exact_max_tiles``) and re-solves it window by window with the same objective:
 
 - windows are cell boxes of ``span`` x ``span`` cells laid at ``stride`` cells (they overlap),
-  bottom row first, left to right, over the free cells' bounding box, ``passes`` times; the
-  default 5 x 5 at stride 3 overlaps by 2 cells, so every tile (its blocks lie within 3 x 3
-  cells) lies wholly inside some window;
+  bottom row first, left to right, over the free cells' bounding box, ``passes`` times (the
+  default 4 x 4 at stride 3 overlaps by one cell: a tile, whose blocks lie within 3 x 3 cells,
+  that straddles two overlaps is never released; 5 x 5 at stride 3 releases every tile but
+  cost twice the CPU time for a tenth more gain);
 - the tiles whose four wedges all lie in the window are released; every other tile stays;
 - CP-SAT re-covers exactly the released wedges (each by exactly one placement on them), so
   coverage never changes: every wedge covered before is covered after, by the same count of
@@ -23,9 +24,9 @@ region above ``exact_max_tiles``) and re-solves it window by window with the sam
 - a window whose pairs already cost nothing is not solved, nor (on a later pass) one solved
   since the last change in or next to it.
 
-Small windows are solved to optimality in a few milliseconds, large ones are not: on the
-generated floors 5 x 5 windows gained more per CPU second than 6 x 6 to 12 x 12 ones
-(``benchmarks/results/windows.md``).
+Small windows are mostly solved to optimality in tens of milliseconds, large ones are not:
+on a generated warehouse 4 x 4 windows gained more per CPU second than 5 x 5 to 12 x 12 ones
+(``benchmarks/results/windows.md``, the sweep).
 
 Deterministic: CP-SAT runs on one worker and stops on deterministic time
 (``window_time_limit`` per window), the windows come in a fixed order, and ``seed`` is
@@ -101,7 +102,7 @@ def window_boxes(free: np.ndarray, span: int, stride: int) -> list[tuple[int, in
             for x in starts(int(cx.min()), int(cx.max()))]
 
 
-def improve_windows(tiling: Tiling, *, span: int = 5, stride: int = 3, passes: int = 1,
+def improve_windows(tiling: Tiling, *, span: int = 4, stride: int = 3, passes: int = 1,
                     window_time_limit: float = 0.02, cap_s: float = 120.0, seed: int = 0,
                     shape_weight: int = 4, heading_weight: int = 1) -> Tiling:
     """Re-solve ``tiling`` window by window (see the module docstring); the same tiles'
