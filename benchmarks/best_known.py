@@ -239,7 +239,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--time-limit", type=float, default=1500.0,
                     help="lkh: its TOTAL_TIME_LIMIT (checked between trials, after the "
-                         "ascent); lkh-parts, ils: the solver's time limit")
+                         "ascent); lkh-parts: the solver's time limit per pass; ils: its "
+                         "time limit")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--lkh-param", action="append", default=[], metavar="KEY=VALUE",
                     help="lkh: an extra LKH parameter (repeatable), e.g. INITIAL_PERIOD=300")
