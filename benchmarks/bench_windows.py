@@ -2,7 +2,8 @@
 without the window pass.
 
 Per generated floor and size: ``tile(ws, windows=False)`` (the coverage tiler alone on regions
-above ``exact_max_tiles``) against ``tile(ws)`` (then the window pass), both with
+above ``exact_max_tiles``: the default ``auto``) against ``tile(ws, windows=True)`` (then the
+window pass: the ``windows`` method), both with
 ``time_limit=--tiling-time-limit`` (120 s, not plan's 5 s: the coverage repair is then not cut
 by its CPU cap, so both start from the same coverage tiling; "(capped)" marks a tiling that
 was cut, by either cap). For each: the tiling objective (4 x shape + 1 x heading changes

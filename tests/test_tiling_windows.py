@@ -75,8 +75,13 @@ def test_one_window_over_an_exact_tiling_reaches_the_cpsat_optimum():
 
 def test_auto_runs_windows_on_large_regions_only_and_can_be_switched_off(room):
     ws, _ = room
-    on = tile(ws, exact_max_tiles=60, seed=0)
-    off = tile(ws, exact_max_tiles=60, seed=0, windows=False)
+    on = tile(ws, "windows", exact_max_tiles=60, seed=0)
+    off = tile(ws, exact_max_tiles=60, seed=0)
+    assert on.method == "windows" and off.method == "auto"
+    forced = tile(ws, exact_max_tiles=60, seed=0, windows=True)
+    assert np.array_equal(forced.wedges, on.wedges)
+    assert tile(ws, "windows", exact_max_tiles=60, seed=0, windows=False).stats["regions"] \
+        == off.stats["regions"]
     big = [r for r in on.stats["regions"] if r["free_wedges"] // 4 > 60]
     assert big and all("windows" in r and r["method"] == "coverage" for r in big)
     assert all("windows" not in r for r in on.stats["regions"] if r not in big)

@@ -56,7 +56,8 @@ def add_parser(sub) -> None:
                    help=f"energy profile of the cost matrix (default {d.profile})")
     p.add_argument("--tiling", default=d.tiling, choices=TILING_METHODS,
                    help=f"tiling method (default {d.tiling}: exact CP-SAT per region where "
-                        "it can be, else maximum coverage)")
+                        "it can be, else maximum coverage; windows: auto, then CP-SAT windows over "
+                        "regions above 300 tiles)")
     p.add_argument("--lattice", default="auto", metavar="auto|origin|X,Y,YAW",
                    help="where the lattice lies on a ROS map: auto (default) searches the offset "
                         "and rotation that keep the most floor; origin puts it on the map's "

@@ -3,11 +3,14 @@
 ``auto`` works region by region: a region whose wedge count is a multiple of 4 and that
 has at most ``exact_max_tiles`` tiles is tiled exactly by CP-SAT (the optimising tiler);
 if that proves impossible or runs out of time, or the region is larger, it gets the
-maximum-coverage tiler. A region above ``exact_max_tiles`` tiles then gets the windowed
-CP-SAT pass (:func:`htetran_opt.tiling.windows.improve_windows`:
-the same shape/heading-change objective as ``cpsat``, window by window, coverage unchanged)
-unless ``windows=False``. Each region's method is recorded in ``Tiling.stats["regions"]``,
-with the window pass's statistics under ``"windows"``.
+maximum-coverage tiler. ``windows`` is ``auto`` whose regions above ``exact_max_tiles``
+tiles then get the windowed CP-SAT pass (:func:`htetran_opt.tiling.windows.improve_windows`:
+the same shape/heading-change objective as ``cpsat``, window by window, coverage unchanged).
+It is not the default: it lowers that objective on every floor measured, and the plan's time
+and energy on warehouse aisles (2-5 %), but on office floors the plans came out 0.4-2.3 %
+slower (``benchmarks/results/windows.md``) for up to ~25 s more CPU at 10,000 tiles.
+Each region's method is recorded in ``Tiling.stats["regions"]``, with the window pass's
+statistics under ``"windows"``.
 """
 
 from __future__ import annotations
@@ -25,16 +28,17 @@ from htetran_opt.tiling.cpsat import tile_cpsat
 from htetran_opt.tiling.model import Candidates, Tiling, candidates
 from htetran_opt.tiling.windows import improve_windows
 
-METHODS = ("auto", "backtrack", "cpsat", "coverage")
+METHODS = ("auto", "windows", "backtrack", "cpsat", "coverage")
 
 __all__ = ["METHODS", "Candidates", "Tiling", "candidates", "check_tiling", "tile",
            "tile_backtrack", "tile_coverage", "tile_cpsat", "merge", "improve_windows"]
 
 
 def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: int = 0,
-         exact_max_tiles: int = 300, windows: bool = True) -> Tiling:
-    """Tile ``ws`` with ``method`` (see the module docstring); ``windows`` (``auto`` only):
-    the windowed CP-SAT pass on large regions' coverage tilings, False to leave it out."""
+         exact_max_tiles: int = 300, windows: bool | None = None) -> Tiling:
+    """Tile ``ws`` with ``method`` (see the module docstring); ``windows`` (``auto`` and
+    ``windows`` only): the windowed CP-SAT pass on large regions' coverage tilings on (True)
+    or off (False); None: as the method says (on for ``windows``, off for ``auto``)."""
     if method not in METHODS:
         raise TilingError(
             f"unknown tiling method {method!r} (expected one of {', '.join(METHODS)})")
@@ -45,13 +49,14 @@ def tile(ws: Workspace, method: str = "auto", *, time_limit: float = 5.0, seed: 
     elif method == "coverage":
         result = tile_coverage(ws, time_limit=time_limit, seed=seed)
     else:
-        result = _auto(ws, time_limit, seed, exact_max_tiles, windows)
+        on = (method == "windows") if windows is None else bool(windows)
+        result = _auto(ws, time_limit, seed, exact_max_tiles, on, method)
     check_tiling(result)
     return result
 
 
 def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int,
-          windows: bool = True) -> Tiling:
+          windows: bool = False, method: str = "auto") -> Tiling:
     labels, k = ws.regions()
     parts, records = [], []
     t0 = time.perf_counter()
@@ -85,7 +90,7 @@ def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int,
         record["wall_capped"] = capped
         parts.append(part)
         records.append(record)
-    merged = merge(ws, parts, "auto")
+    merged = merge(ws, parts, method)
     merged.stats.update({"regions": records, "wall_time_s": time.perf_counter() - t0})
     return merged
 
