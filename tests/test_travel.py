@@ -166,3 +166,24 @@ def test_sparse_regions_plan_valid_tours(monkeypatch):
     assert sparse.cost.total <= 1.25 * dense.cost.total
     with pytest.raises(Exception, match="pose choice needs a dense cost matrix"):
         plan(ws, robot, PlanParams(tiling="cpsat", pose_choice=True))
+
+
+@pytest.mark.parametrize("objective", ["time", "weighted:0.5"])
+def test_sparse_regions_plan_under_time_and_weighted_objectives(monkeypatch, objective):
+    # the objective's sparse problem prices its listed arcs as planned (scaled by detours,
+    # searched moves part by part) and must answer pair_cost with the same listed prices
+    import htetran_opt.planning.pipeline as pipeline
+
+    seen = []
+    robot = load_robot()
+    ws = from_text(TWO_ROOMS, robot.cell_size_m)
+    monkeypatch.setattr(pipeline, "DENSE_MAX_TILES", 10)
+    p = pipeline.plan(ws, robot, PlanParams(tiling="cpsat", objective=objective),
+                      problem_hook=seen.append)
+    assert p.params.pose_choice is False  # resolved off: no dense matrix
+    assert sorted(p.order) == list(range(len(p.tiles)))
+    (problem,) = seen
+    nb, cost = problem.neighbours, problem.neighbour_cost
+    rows, cols = np.nonzero(nb >= 0)
+    assert np.allclose(problem.arc_costs(rows, nb[rows, cols]), cost[rows, cols])
+    assert np.isfinite(cost[rows, cols]).all()

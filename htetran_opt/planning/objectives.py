@@ -30,6 +30,7 @@ import solvers
 from htetran_opt.errors import HtetranError
 from htetran_opt.model.energy import EnergyModel, wrap_angle
 from htetran_opt.motion.pricing import MovePricing, parts_price
+from htetran_opt.planning.sparse_costs import ListedPairs
 
 COST_WEIGHT = "cost-weight"
 #: Objective names; ``weighted:W`` takes a weight W in [0, 1].
@@ -152,9 +153,14 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, p
             sel, ts, es = _searched(pricer, pricing, a[ok], b[ok])
             cost[np.flatnonzero(ok)[sel]] = combine(objective, pricing, ts, es)
 
+        listed = ListedPairs(nb, cost)
+
         def pair_cost(src, dst):
-            return combine(objective, pricing, *_prices(pricing, sub, np.asarray(src),
-                                                        np.asarray(dst)))
+            # a listed arc at its listed price (scaled, or priced as planned), any other at
+            # its direct closed-form price
+            src, dst = np.asarray(src), np.asarray(dst)
+            direct = combine(objective, pricing, *_prices(pricing, sub, src, dst))
+            return listed.get(src, dst, direct)
 
         return solvers.SparseProblem(nb, cost.reshape(nb.shape), pair_cost, closed=problem.closed,
                                      start=problem.start, features=problem.features,

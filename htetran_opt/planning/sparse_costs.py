@@ -21,9 +21,11 @@ class ListedPairs:
 
     def __init__(self, nb: np.ndarray, values: np.ndarray):
         n = len(nb)
-        keys = (np.arange(n)[:, None] * n + nb).ravel()
+        listed = (np.asarray(nb) >= 0).ravel()  # padding (-1) would alias pair (i-1, n-1)
+        keys = (np.arange(n)[:, None] * n + nb).ravel()[listed]
         order = np.argsort(keys)
-        self.n, self.keys, self.values = n, keys[order], np.asarray(values).ravel()[order]
+        self.n, self.keys = n, keys[order]
+        self.values = np.asarray(values).ravel()[listed][order]
 
     def get(self, src, dst, default):
         """(m,) the listed value of each move src[i] -> dst[i], ``default`` (a value or an
