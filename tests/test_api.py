@@ -4,6 +4,7 @@ the README's Python example runs as written."""
 
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -17,7 +18,8 @@ README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 def test_plan_by_name_is_the_pipeline_with_defaults(robot):
-    assert ht.plan("scenario2").params == ht.PlanParams()
+    # the plan records the pose choice the objective resolved (None: off for cost-weight)
+    assert ht.plan("scenario2").params == replace(ht.PlanParams(), pose_choice=False)
     # the same plan as the pipeline's (deterministic choices: a wall-clock-limited default
     # solver could differ between two runs on a loaded machine)
     fixed = {"solver": "zigzag", "tiling": "backtrack"}

@@ -3,6 +3,7 @@ plan.png (and trajectory files with ``--export``)."""
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from htetran_opt.cli.export import (
@@ -72,9 +73,10 @@ def add_parser(sub) -> None:
     p.add_argument("--travel", default=d.travel, choices=TRAVEL_MODES,
                    help="geodesic: price and route moves around obstacles (default); straight: "
                         "straight-line moves as in the paper")
-    p.add_argument("--poses", action="store_true",
-                   help="choose every tile's configuration together with the order "
-                        "(default: the tiler's)")
+    p.add_argument("--poses", action=argparse.BooleanOptionalAction, default=None,
+                   help="choose every tile's configuration together with the order, or "
+                        "--no-poses: keep the tiler's (default: by the objective, on for "
+                        "time, energy and weighted:W, off for cost-weight)")
     p.add_argument("--json", action="store_true",
                    help="print a machine-readable summary (JSON) on stdout instead of text")
     add_quiet(p)
