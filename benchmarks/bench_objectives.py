@@ -207,9 +207,10 @@ def main(argv: list[str] | None = None) -> int:
     robot = ht.load_robot()
     lines = ["# Objectives: time and energy plans, the front, pricing speed", "",
              f"Command: `{recorded_command('bench_objectives.py', argv or sys.argv[1:])}`", "",
-             "Default solver (nearest+oropt; `exact` in the comparison with the paper), tiling "
-             "auto seed 0, plans driven sequentially (non-stop straight runs) and blended, power "
-             "model of robot.toml. Timings: wall and CPU time of this run.", ""]
+             "Default solver (auto; `exact` in the comparison with the paper), default pose "
+             "choice (by the objective), tiling auto seed 0, plans driven sequentially (non-stop "
+             "straight runs) and blended, power model of robot.toml, energy integrated exactly. "
+             "Timings: wall and CPU time of this run.", ""]
     if not args.no_speed:
         lines += ["## Speed", ""] + speed(robot) + [""]
     if not args.no_plans:
