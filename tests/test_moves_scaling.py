@@ -222,3 +222,14 @@ def test_route_drawing_takes_each_moves_samples(robot):
         inside = s.q[(s.t > t0) & (s.t < t1), :2]
         assert np.array_equal(poly[1:-1], inside)
         assert np.array_equal(poly[0], p.tiles.xy[a]) and np.array_equal(poly[-1], p.tiles.xy[b])
+
+
+def test_a_body_past_the_blocked_border_is_blocked():
+    from htetran_opt.motion.sweep import BlockedGrid
+
+    grid = BlockedGrid(np.ones((10, 10, 4), dtype=bool))
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0, 0], [1, 1]], dtype=float)
+    hulls = np.stack([square + c for c in ((5, 5), (-5, 5), (-20, 5), (40, 40))])
+    assert grid.groups_hit(hulls, np.arange(4), 4).tolist() == [False, True, True, True]
+    clear = grid.clearances(hulls, np.arange(4), 4)
+    assert clear[0] == pytest.approx(0.5) and (clear[1:] <= 0).all()

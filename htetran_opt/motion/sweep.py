@@ -145,6 +145,12 @@ class BlockedGrid:
         count = s[y1, x1] - s[y0, x1] - s[y1, x0] + s[y0, x0]
         return out | (count > 0)
 
+    def _beyond(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(p,) True where the box lo..hi leaves the blocked border: ``_pairs`` clips it onto
+        the border, so a body wholly past it would meet no wedge; it is counted blocked."""
+        p = self.PAD
+        return ((lo < -p).any(axis=1) | (hi[:, 0] >= self.nx + p) | (hi[:, 1] >= self.ny + p))
+
     def _pairs(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(box index, wedge row of ``_wedges``) of every blocked wedge in the cells lo..hi
         (inclusive) of each box, found row by row in the sorted wedge list (boxes are clipped
@@ -178,6 +184,7 @@ class BlockedGrid:
             return hit
         lo = np.floor(hulls.min(axis=1)).astype(np.int64)
         hi = np.floor(hulls.max(axis=1) - 1e-12).astype(np.int64)
+        hit[np.asarray(group)[self._beyond(lo, hi)]] = True
         near = np.flatnonzero(self._any_blocked(lo, hi))
         if len(near) == 0:
             return hit
@@ -211,13 +218,15 @@ class BlockedGrid:
     def clearances(self, hulls: np.ndarray, owner: np.ndarray, n: int,
                    cap: float = 0.5) -> np.ndarray:
         """(n,) per owner the smallest distance [cells] of its hulls (hull i belongs to
-        ``owner[i]``) from a blocked wedge, at most ``cap``; negative: penetration depth."""
+        ``owner[i]``) from a blocked wedge, at most ``cap``; negative: penetration depth (at
+        most ``-cap`` for a hull reaching past the blocked border around the map)."""
         out = np.full(n, float(cap))
         hulls = np.asarray(hulls, dtype=float).reshape(-1, 6, 2)
         if len(hulls) == 0:
             return out
         lo = np.floor(hulls.min(axis=1) - cap).astype(np.int64)
         hi = np.floor(hulls.max(axis=1) + cap).astype(np.int64)
+        out[np.asarray(owner)[self._beyond(lo, hi)]] = -float(cap)
         near = np.flatnonzero(self._any_blocked(lo, hi))
         if len(near) == 0:
             return out
