@@ -100,7 +100,8 @@ def _reprice(problem, pricer, order, objective, robot, pricing, sub, closed, imp
              time_limit, polish, rounds: int = REPRICE_ROUNDS):
     """Improve ``order`` on ``problem`` and re-order it for straight runs; while the tour holds
     searched moves the matrix priced by an estimate, price those as planned (part by part) and
-    improve again. Returns the re-priced problem and the last tour."""
+    improve again. Returns the re-priced problem and the last tour; None when the improver
+    ends without a tour."""
     cost = np.array(problem.cost, dtype=float)
     exact = np.zeros(cost.shape, dtype=bool)
     for _ in range(rounds):
@@ -108,6 +109,8 @@ def _reprice(problem, pricer, order, objective, robot, pricing, sub, closed, imp
                                 features=problem.features, name=problem.name)
         res = solvers.solve(posed, improver, seed=seed, time_limit=time_limit, init=order,
                             **(polish or {}))
+        if res.status is solvers.Status.FAILED or len(res.order) != len(order):
+            return None
         res = refine_result(res, posed, sub, robot, objective, closed)
         order = list(res.order)
         todo = [(i, j) for i, j in _tour_pairs(order, closed) if not exact[i, j]]
@@ -212,8 +215,11 @@ def objective_poses(objective: str, robot, model, graph, tiles: Tiles, alt: Tile
     best = [(tour, tiles), start_val]
     starts = [list(result.order)]
     if solver is not None and any(len(o) > 1 for o in opts):
-        low = min_config_problem(problem, alt, opts, own, price)
-        starts.append(list(solvers.solve(low, solver, seed=seed, time_limit=time_limit).order))
+        # closed-form values: the matrix's own detour scale is applied inside, once
+        low = min_config_problem(problem, alt, opts, own, move_values(objective, pricing))
+        res = solvers.solve(low, solver, seed=seed, time_limit=time_limit)
+        if res.status is not solvers.Status.FAILED and len(res.order) == len(index):
+            starts.append(list(res.order))
     for k, order in enumerate(starts):
         current, cost = own, np.asarray(problem.cost, dtype=float)
         for _ in range(ROUNDS):
@@ -232,8 +238,11 @@ def objective_poses(objective: str, robot, model, graph, tiles: Tiles, alt: Tile
                                  name=problem.name)
             posed = objective_problem(cw, objective, robot, model, sub, pricer,
                                       known=(cost, same))
-            posed, res = _reprice(posed, pricer, order, objective, robot, pricing, sub,
-                                  closed, improver, seed, time_limit, polish)
+            out = _reprice(posed, pricer, order, objective, robot, pricing, sub, closed,
+                           improver, seed, time_limit, polish)
+            if out is None:  # the improver ended without a tour: this start stops here
+                break
+            posed, res = out
             posed_tiles = replace_tiles(tiles, index, sub)
             try:
                 cand = region_tour(posed_tiles, res, pricer)
