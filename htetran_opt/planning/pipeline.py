@@ -20,7 +20,12 @@ from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.moves import MoveGraph
 from htetran_opt.planning.move_costs import MovePricer, TileNodes, split_unreachable
-from htetran_opt.planning.objective_poses import objective_poses, reachable_options, replace_tiles
+from htetran_opt.planning.objective_poses import (
+    _tour_pairs,
+    objective_poses,
+    reachable_options,
+    replace_tiles,
+)
 from htetran_opt.planning.objectives import objective_problem
 from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
     DEFAULT_SOLVER,
@@ -171,7 +176,7 @@ def _choose_poses(model, alt, options, choice, index, result, lengths, closed, i
     current = result
     for _ in range(5):
         order = list(current.order)
-        pairs = _tour_moves(order, closed)
+        pairs = _tour_pairs(order, closed)
         factor = None if factor_matrix is None else [factor_matrix[i, j] for i, j in pairs]
         chosen, total = best_configs(model, alt, [options[t] for t in index], order, closed,
                                      factor)
@@ -187,14 +192,6 @@ def _choose_poses(model, alt, options, choice, index, result, lengths, closed, i
     return current, alt.take(choice[index])
 
 
-def _tour_moves(order, closed):
-    order = list(order)
-    pairs = list(zip(order[:-1], order[1:], strict=True))
-    if closed and len(order) > 2:
-        pairs.append((order[-1], order[0]))
-    return pairs
-
-
 def _reprice(problem, pricer: MovePricer, result, improver: str, closed: bool, seed: int,
              time_limit, rounds: int = 4):
     """Re-improve the order while its moves, planned exactly, cost other than the matrix said
@@ -204,7 +201,7 @@ def _reprice(problem, pricer: MovePricer, result, improver: str, closed: bool, s
     cost = np.array(problem.cost, dtype=float)
     current, keep, keep_cost = result, result, np.inf
     for _ in range(rounds):
-        pairs = _tour_moves(current.order, closed)
+        pairs = _tour_pairs(current.order, closed)
         changed = False
         for (i, j), mv in zip(pairs, pricer.plan_many(pairs), strict=True):
             c = mv.cost
@@ -224,7 +221,7 @@ def _reprice(problem, pricer: MovePricer, result, improver: str, closed: bool, s
 def _planned_moves(pricer: MovePricer, index, local_order, closed) -> tuple[Move, ...]:
     g = pricer.g
     out = []
-    pairs = _tour_moves(local_order, closed)
+    pairs = _tour_pairs(local_order, closed)
     plans = pricer.plan_many(pairs)
     clearance = g.clearances_m(plans)
     for (i, j), mv, clear in zip(pairs, plans, clearance, strict=True):
@@ -246,7 +243,7 @@ def _planned_moves(pricer: MovePricer, index, local_order, closed) -> tuple[Move
 
 
 def _route(ws, sub: Tiles, index, local_order, lengths, closed) -> tuple[Move, ...]:
-    pairs = np.array(_tour_moves(local_order, closed), dtype=np.int64).reshape(-1, 2)
+    pairs = np.array(_tour_pairs(local_order, closed), dtype=np.int64).reshape(-1, 2)
     straight = np.linalg.norm(sub.xy[pairs[:, 1]] - sub.xy[pairs[:, 0]], axis=1)
     paths = (route_moves(ws, sub.xy, lengths, pairs) if lengths is not None
              else [None] * len(pairs))
