@@ -21,9 +21,10 @@ def test_bad_or_owned_parameters_are_refused(bad):
         best_known.lkh_params([bad])
 
 
-def test_lkh_param_needs_by_lkh():
+def test_lkh_param_needs_by_lkh(capsys):
     with pytest.raises(SystemExit):
         best_known.main(["--by", "ils", "--lkh-param", "MAX_TRIALS=5", "--instances", "x"])
+    assert "--lkh-param is for --by lkh only" in capsys.readouterr().err
 
 
 def test_lkh_parts_passes_never_get_worse_and_are_recorded_exactly():

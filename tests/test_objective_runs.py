@@ -26,7 +26,8 @@ def runs_plan(robot):
     """A time plan, the problem its solver saw, and the same plan without the re-ordering."""
     ws = from_text(ROOM, robot.cell_size_m, name="room")
     seen = []
-    params = PlanParams(objective="time", solver="nearest+oropt", seed=0)
+    # pose choice off: its own re-ordering is not the pipeline's refine_result patched below
+    params = PlanParams(objective="time", solver="nearest+oropt", seed=0, pose_choice=False)
     p = pipeline.plan(ws, robot, params, problem_hook=seen.append)
     keep = pipeline.refine_result
     try:

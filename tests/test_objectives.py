@@ -155,7 +155,9 @@ def test_solver_minimises_the_chosen_objective(robot):
     pl = __import__("htetran_opt.planning.pipeline", fromlist=["objective_problem"])
     pl.objective_problem = spy
     try:
-        out = {o: plan(ws, robot, PlanParams(objective=o, solver="exact", seed=0, time_limit=20))
+        # pose choice off: the tours compared are priced in the tiler's configurations
+        out = {o: plan(ws, robot, PlanParams(objective=o, solver="exact", seed=0, time_limit=20,
+                                             pose_choice=False))
                for o in ("cost-weight", "time")}
     finally:
         pl.objective_problem = real
