@@ -98,6 +98,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
         parts_end = t0 + limit - min(0.02 * limit, 1.0)
     notes: list[str] = []
     solved = improved = skipped = 0
+    timed = False  # a part LKH stopped at its time limit
     lkh_s = 0.0
     new_parts = []
     for p, nodes in enumerate(parts):
@@ -130,6 +131,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
                   max_trials=max_trials, isolate=isolate)
         lkh_s += time.perf_counter() - t_lkh
         solved += 1
+        timed = timed or out.status is Status.TIME_LIMIT
         before = _path_cost(real, np.arange(nodes.size))
         local = np.asarray(out.order, dtype=np.int64) if out.order else None
         if out.status is Status.FAILED or local is None or local[-1] != nodes.size - 1:
@@ -156,7 +158,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
            f"({improved} improved, {skipped} skipped for time; {lkh_s:.1f} s in LKH): "
            f"{'; '.join(notes)}; stitched cost {cost1:.6g}")
     if not polish:
-        status = Status.TIME_LIMIT if skipped else Status.FEASIBLE
+        status = Status.TIME_LIMIT if skipped or timed else Status.FEASIBLE
         return Outcome(tuple(int(v) for v in stitched), status,
                        message=f"{msg}; no polish (polish=False): cost {cost0:.6g} -> "
                                f"{cost1:.6g} (parts)")
@@ -171,5 +173,6 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
     final = pol.order if cost2 <= cost1 else tuple(int(v) for v in stitched)
     msg += (f"; polish by sparse ils ({time.perf_counter() - t_pol:.1f} s): {pol.message}; "
             f"cost {cost0:.6g} -> {cost1:.6g} (parts) -> {min(cost1, cost2):.6g} (polish)")
-    status = Status.TIME_LIMIT if pol.status is Status.TIME_LIMIT or skipped else Status.FEASIBLE
+    status = (Status.TIME_LIMIT if pol.status is Status.TIME_LIMIT or skipped or timed
+              else Status.FEASIBLE)
     return Outcome(final, status, message=msg)
