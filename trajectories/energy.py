@@ -91,9 +91,8 @@ def energy(
     """
     model = PowerModel() if model is None else model
     if isinstance(source, Trajectory):
-        if rate_hz is None:
-            return _energy_trajectory(source, loads, model, None)
-        return _energy_trajectory(source, loads, model, check_rate(rate_hz))
+        return _energy_trajectory(source, loads, model,
+                                  None if rate_hz is None else check_rate(rate_hz))
     if isinstance(source, Samples):
         return _energy_samples(source, loads, model)
     raise TrajectoryError(f"energy() needs a Trajectory or Samples, got {type(source).__name__}")

@@ -79,15 +79,12 @@ def _auto(ws: Workspace, time_limit: float, seed: int, exact_max_tiles: int,
         if part is None:
             part = tile_coverage(sub, time_limit=time_limit, seed=seed)
             record["method"] = "coverage"
-            capped = bool(part.stats.get("wall_capped", False))
-            if windows and size // 4 > exact_max_tiles:
+            if windows and size // 4 > exact_max_tiles:  # keeps the coverage tiling's stats
                 part = improve_windows(part, seed=seed)
                 record["windows"] = dict(part.stats["windows"])
-                capped = capped or record["windows"]["capped"]
-        else:
-            capped = bool(part.stats.get("wall_capped", False))
         record["uncovered_wedges"] = len(part.uncovered)
-        record["wall_capped"] = capped
+        record["wall_capped"] = (bool(part.stats.get("wall_capped", False))
+                                 or bool(record.get("windows", {}).get("capped", False)))
         parts.append(part)
         records.append(record)
     merged = merge(ws, parts, method)
