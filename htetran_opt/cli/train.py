@@ -184,31 +184,32 @@ def _check_device(device: str | None) -> None:
                            f"({str(exc).strip().splitlines()[0]})") from None
 
 
-def _check_resume_settings(resume: str, settings: dict) -> None:
+def _check_kept_settings(path: str, settings: dict, keys, why: str, fix: str) -> None:
+    """Refuse a ``--set`` whose value differs from the config saved in ``path`` where the
+    file's value is kept (``keys``; None: every saved setting but ``threads``): it would be
+    silently dropped. ``why`` and ``fix`` word the one-line error."""
     from htetran_opt.errors import HtetranError
     from solvers.rl import checkpoint
 
-    saved = checkpoint.read(resume)["config"].to_dict()
+    saved = checkpoint.read(path)["config"].to_dict()
+    kept = set(saved) - {"threads"} if keys is None else set(keys)
     for key, value in settings.items():
-        if key != "threads" and key in saved and saved[key] != value:
-            raise HtetranError(f"--set {key}={value!r}: a resumed run keeps the settings of its "
-                               f"checkpoint {resume} ({key} = {saved[key]!r}); drop --set or "
-                               "start a new run")
+        if key in kept and saved[key] != value:
+            raise HtetranError(f"--set {key}={value!r}: {why} {path} ({key} = "
+                               f"{saved[key]!r}); {fix}")
+
+
+def _check_resume_settings(resume: str, settings: dict) -> None:
+    _check_kept_settings(resume, settings, None, "a resumed run keeps the settings of its "
+                         "checkpoint", "drop --set or start a new run")
 
 
 def _check_init_settings(init: str, settings: dict) -> None:
-    """A run started from saved weights keeps their network's shape: a ``--set`` of a network
-    setting that differs from the file's is refused instead of silently dropped."""
-    from htetran_opt.errors import HtetranError
-    from solvers.rl import checkpoint
+    """A run started from saved weights keeps their network's shape."""
     from solvers.rl.config import NETWORK_KEYS
 
-    saved = checkpoint.read(init)["config"].to_dict()
-    for key, value in settings.items():
-        if key in NETWORK_KEYS and saved[key] != value:
-            raise HtetranError(f"--set {key}={value!r}: a run started with --init keeps the "
-                               f"network of {init} ({key} = {saved[key]!r}); drop --set {key} "
-                               "or train a new network without --init")
+    _check_kept_settings(init, settings, NETWORK_KEYS, "a run started with --init keeps the "
+                         "network of", "drop --set or train a new network without --init")
 
 
 def run(args) -> int:
