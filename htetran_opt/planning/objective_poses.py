@@ -215,8 +215,10 @@ def objective_poses(objective: str, robot, model, graph, tiles: Tiles, alt: Tile
     best = [(tour, tiles), start_val]
     starts = [list(result.order)]
     if solver is not None and any(len(o) > 1 for o in opts):
-        # closed-form values: the matrix's own detour scale is applied inside, once
-        low = min_config_problem(problem, alt, opts, own, move_values(objective, pricing))
+        # priced as planned_values prices them (a lattice search per configuration pair
+        # without a direct move: slow on large regions, but closed-form values were measured
+        # to give slower time plans, scenario1 0.799 -> 0.829 of the cost-weight plan)
+        low = min_config_problem(problem, alt, opts, own, price)
         res = solvers.solve(low, solver, seed=seed, time_limit=time_limit)
         if res.status is not solvers.Status.FAILED and len(res.order) == len(index):
             starts.append(list(res.order))
