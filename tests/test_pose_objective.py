@@ -129,5 +129,49 @@ def test_known_prices_are_kept_and_min_config_matrix_is_optimistic(robot, room):
     assert not (differ & is_near).any()
     alt, owner, base = alternatives(tiling)
     opts = [np.flatnonzero(owner == t) for t in range(len(tiles))]
-    low = min_config_problem(full, alt, opts, base, move_values("time", MovePricing.of(robot)))
-    assert np.all(low.cost <= full.cost + 1e-9)
+    price = move_values("time", MovePricing.of(robot))
+    low = min_config_problem(full, alt, opts, base, price)
+    _check_against_brute_force(low.cost, full.cost, alt, opts, base, price, pairs=range(10))
+
+
+def _brute_min_config(cost, alt, opts, base, price, i, j) -> float:
+    """Entry (i, j) of :func:`min_config_problem` by enumeration: the cheapest configuration
+    pair's value, scaled up as the own pair's planned cost exceeds its value, capped by the
+    planned cost."""
+    def one(a, b):
+        return float(np.asarray(price(alt, np.array([a]), np.array([b])), dtype=float)[0])
+
+    pair = min(one(a, b) for a, b in itertools.product(opts[i], opts[j]))
+    own = one(base[i], base[j])
+    scale = cost[i, j] / own if own > 1e-12 else 1.0
+    return min(float(cost[i, j]), pair * max(scale, 1.0))
+
+
+def _check_against_brute_force(got, cost, alt, opts, base, price, pairs) -> None:
+    for i, j in itertools.product(pairs, pairs):
+        want = 0.0 if i == j else _brute_min_config(cost, alt, opts, base, price, i, j)
+        assert got[i, j] == pytest.approx(want, rel=1e-12, abs=1e-12), (i, j)
+
+
+def test_min_config_matrix_is_the_best_configuration_pair():
+    # a synthetic case where the configurations differ: random values per configuration
+    # pair, a planned matrix below, at and above the own pairs' values (detours scale)
+    rng = np.random.default_rng(3)
+    sizes = [1, 3, 2, 4, 2, 3]
+    opts = np.split(np.arange(sum(sizes)), np.cumsum(sizes)[:-1])
+    base = np.array([rng.choice(o) for o in opts])
+    values = rng.uniform(1.0, 5.0, size=(sum(sizes), sum(sizes)))
+
+    def price(alt, src, dst):
+        return values[src, dst]
+
+    own = values[np.ix_(base, base)]
+    cost = own * rng.choice([0.8, 1.0, 1.7], size=own.shape)
+    np.fill_diagonal(cost, 0.0)
+    problem = solvers.Problem(cost, closed=False, start=2, name="synthetic")
+    low = min_config_problem(problem, None, opts, base, price)
+    _check_against_brute_force(low.cost, problem.cost, None, opts, base, price,
+                               pairs=range(len(opts)))
+    off = ~np.eye(len(opts), dtype=bool)
+    assert (low.cost[off] < problem.cost[off] - 1e-9).sum() > len(opts)  # it does choose
+    assert (low.closed, low.start, low.name) == (False, 2, "synthetic")
