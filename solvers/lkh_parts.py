@@ -40,17 +40,37 @@ _REAL_MAX_INT = 1e6  # the dearest real arc of a part, as an integer
 _BIG = 10 * int(_REAL_MAX_INT)  # the arcs a part's path must not use (<= lkh.MAX_INT_COST)
 _PARTS_SHARE = 0.7  # of the time limit, for the initial order and the parts
 _MIN_LKH_S = 0.3  # a part with less LKH time than this (plus LKH's preprocessing) is skipped
+_CHUNK_ARCS = 1 << 20  # arcs priced per arc_costs call when a part's matrix is filled
+
+
+def _part_costs(problem: SparseProblem, nodes: np.ndarray) -> np.ndarray:
+    """Real costs (L x L, float, diagonal 0) of every arc among ``nodes``, priced by
+    ``arc_costs`` a block of rows at a time (about ``_CHUNK_ARCS`` arcs a call): the index
+    arrays of one call over all L^2 arcs took ~1.5 GB at L = 5000, this needs ~L^2 floats."""
+    n_loc = nodes.size
+    real = np.zeros((n_loc, n_loc))
+    rows = max(1, _CHUNK_ARCS // max(n_loc, 1))
+    cols = np.arange(n_loc)
+    for r0 in range(0, n_loc, rows):
+        r1 = min(r0 + rows, n_loc)
+        ii = np.repeat(np.arange(r0, r1), n_loc)
+        jj = np.tile(cols, r1 - r0)
+        off = ii != jj
+        block = real[r0:r1].reshape(-1)  # a view: rows r0..r1-1, row-major as ii, jj
+        block[off] = problem.arc_costs(nodes[ii[off]], nodes[jj[off]])
+    return real
 
 
 def _part_matrix(problem: SparseProblem, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Real costs (L x L, float) and the integer ATSP whose tours are first..last paths."""
     n_loc = nodes.size
-    ii, jj = np.meshgrid(np.arange(n_loc), np.arange(n_loc), indexing="ij")
-    off = ii != jj
-    real = np.zeros((n_loc, n_loc))
-    real[off] = problem.arc_costs(nodes[ii[off]], nodes[jj[off]])
+    real = _part_costs(problem, nodes)
     top = float(real.max())
-    ints = np.rint(real * (_REAL_MAX_INT / top)) if top > 0 else np.zeros_like(real)
+    if top > 0:
+        ints = real * (_REAL_MAX_INT / top)
+        np.rint(ints, out=ints)
+    else:
+        ints = np.zeros_like(real)
     ints[n_loc - 1, :] = _BIG
     ints[:, 0] = _BIG
     ints[n_loc - 1, 0] = 0
