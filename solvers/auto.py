@@ -45,6 +45,13 @@ EXACT_MIN_S = 0.5
 BOUND_MAX_N = 2_500
 
 
+def final_reserve(budget: float) -> float:
+    """Seconds kept back from a time budget of ``budget`` seconds for pricing and decoding the
+    final tour (on a sparse problem O(m) ``pair_cost`` calls): 2 % of it, at most 1 s. Shared
+    by ``auto`` and ``lkh_parts``."""
+    return min(0.02 * budget, 1.0)
+
+
 def _step(problem, solver: str, out: Outcome | None, t0: float, *, message: str = "",
           lower=None, failed: bool = False, status: str = "feasible") -> dict[str, Any]:
     cost = None
@@ -83,7 +90,7 @@ def auto(problem: Problem | SparseProblem, *, init=None, time_limit=None,
     elif want_bound:
         share = 0.85 * budget
     else:  # less a reserve for pricing and decoding the final tour (a sparse one: O(m) calls)
-        share = budget - min(0.02 * budget, 1.0)
+        share = budget - final_reserve(budget)
     t0 = time.perf_counter()
     run = ils_sparse if sparse else ils
     out = run(problem, init=init, time_limit=max(share - (t0 - t_start), 1e-3), rng=rng,

@@ -31,6 +31,7 @@ import time
 
 import numpy as np
 
+from .auto import final_reserve
 from .lkh import _preprocess_estimate, lkh
 from .problem import Problem
 from .result import Outcome, Status
@@ -115,7 +116,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
     elif polish:
         parts_end = t0 + _PARTS_SHARE * limit
     else:  # less a reserve for pricing the stitched tour
-        parts_end = t0 + limit - min(0.02 * limit, 1.0)
+        parts_end = t0 + limit - final_reserve(limit)
     notes: list[str] = []
     solved = improved = skipped = 0
     timed = False  # a part LKH stopped at its time limit
@@ -186,7 +187,7 @@ def lkh_sparse(problem: SparseProblem, *, init=None, time_limit=None, rng: np.ra
     if limit is None:
         pol_limit = None
     else:  # less a reserve for pricing and decoding the final tour
-        pol_limit = max(t0 + limit - t_pol - min(0.02 * limit, 1.0), 1e-3)
+        pol_limit = max(t0 + limit - t_pol - final_reserve(limit), 1e-3)
     pol = ils_sparse(problem, init=tuple(int(v) for v in stitched), time_limit=pol_limit,
                      rng=rng)
     cost2 = problem.cost_of(pol.order)

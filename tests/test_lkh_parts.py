@@ -42,3 +42,12 @@ def test_part_matrix_in_row_chunks_prices_every_arc_once(monkeypatch, chunk):
     assert np.array_equal(ints[inner], scaled[inner])
     assert (ints[12, 1:12] == lkh_parts._BIG).all() and (ints[1:12, 0] == lkh_parts._BIG).all()
     assert ints[12, 0] == 0 and (np.diag(ints) == 0).all()
+
+
+def test_final_reserve_is_two_percent_at_most_one_second():
+    from solvers import auto
+
+    assert auto.final_reserve(10.0) == pytest.approx(0.2)
+    assert auto.final_reserve(50.0) == pytest.approx(1.0)
+    assert auto.final_reserve(900.0) == 1.0
+    assert lkh_parts.final_reserve is auto.final_reserve  # one rule for both solvers
