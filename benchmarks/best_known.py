@@ -37,6 +37,7 @@ import hashlib
 import json
 import sys
 import time
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -49,16 +50,24 @@ def load() -> dict:
     return json.loads(FILE.read_text()) if FILE.exists() else {}
 
 
+_FINGERPRINTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_RECORDED: dict = {}  # the file's (path, mtime, size) -> its contents, for look-ups only
+
+
 def fingerprint(problem) -> str:
     """A digest of the instance's costs: the generators (tiling, energy model) change with the
-    project, and a recorded tour only counts for the very instance it was found on."""
+    project, and a recorded tour only counts for the very instance it was found on. Hashed
+    once per problem object (its arrays are read-only)."""
+    if problem in _FINGERPRINTS:
+        return _FINGERPRINTS[problem]
     h = hashlib.sha256()
     if hasattr(problem, "cost"):  # a dense Problem
         h.update(np.ascontiguousarray(problem.cost, dtype=float).tobytes())
     else:
         h.update(np.ascontiguousarray(problem.neighbours).tobytes())
         h.update(np.ascontiguousarray(problem.neighbour_cost, dtype=float).tobytes())
-    return h.hexdigest()[:16]
+    _FINGERPRINTS[problem] = h.hexdigest()[:16]
+    return _FINGERPRINTS[problem]
 
 
 def record(problem, cost: float, how: dict) -> float:
@@ -75,24 +84,42 @@ def record(problem, cost: float, how: dict) -> float:
     return entry["best"]
 
 
+def _entry(problem) -> dict | None:
+    """The recorded entry of ``problem`` (None when there is none, or it was found on another
+    instance of the same name). The file is read again only when it changed on disk."""
+    try:
+        st = FILE.stat()
+    except FileNotFoundError:
+        return None
+    stamp = (str(FILE), st.st_mtime_ns, st.st_size)
+    if stamp not in _RECORDED:
+        _RECORDED.clear()
+        _RECORDED[stamp] = load()
+    entry = _RECORDED[stamp].get(problem.name)
+    if entry is None or entry.get("fingerprint") != fingerprint(problem):
+        return None
+    return entry
+
+
 def best(problem) -> float | None:
     """The best known tour cost of ``problem`` (None when none is recorded for it, or the
     recorded one was found on another instance of the same name)."""
-    entry = load().get(problem.name)
-    if entry is None or entry.get("fingerprint") != fingerprint(problem):
-        return None
-    return entry["best"]
+    entry = _entry(problem)
+    return None if entry is None else entry["best"]
+
+
+def _lkh_alone(run: dict) -> bool:
+    """Whether a recorded run is LKH's own tour: ``by`` starting "LKH" (a long LKH-3 run, or
+    LKH by decomposition) and not polished by ``ils``. The runs hold no structured field
+    for this; ``by`` is the text :func:`main` writes."""
+    return run["by"].startswith("LKH") and "polished by ils" not in run["by"]
 
 
 def best_lkh(problem) -> float | None:
-    """The best recorded cost of ``problem`` by an LKH run (``by`` starting "LKH": a long
-    LKH-3 run, or LKH by decomposition without ``ils`` polish), the reference independent of
-    the project's ``ils``; None when there is none."""
-    entry = load().get(problem.name)
-    if entry is None or entry.get("fingerprint") != fingerprint(problem):
-        return None
-    costs = [r["cost"] for r in entry["runs"] if r["by"].startswith("LKH")
-             and "polished by ils" not in r["by"]]
+    """The best recorded cost of ``problem`` by an LKH run (:func:`_lkh_alone`), the
+    reference independent of the project's ``ils``; None when there is none."""
+    entry = _entry(problem)
+    costs = [] if entry is None else [r["cost"] for r in entry["runs"] if _lkh_alone(r)]
     return min(costs) if costs else None
 
 

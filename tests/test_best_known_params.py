@@ -76,3 +76,23 @@ def test_best_lkh_counts_only_lkh_runs_without_ils(tmp_path, monkeypatch):
     best_known.record(p, 10.5, {"by": "LKH-3 (elkai 2.0.1) by the project's decomposition "
                                       "(solvers.lkh_parts), then polished by ils"})
     assert best_known.best_lkh(p) == 11.0 and best_known.best(p) == 10.0
+
+
+def test_lookups_read_and_hash_once_and_follow_new_records(tmp_path, monkeypatch):
+    import numpy as np
+
+    from solvers import Problem
+
+    monkeypatch.setattr(best_known, "FILE", tmp_path / "best_known.json")
+    p = Problem(np.array([[0.0, 2.0, 3.0], [2.0, 0.0, 1.0], [3.0, 1.0, 0.0]]), name="tri")
+    best_known.record(p, 12.0, {"by": "LKH-3 (elkai 2.0.1), default parameters"})
+    reads, hashes = [], []
+    load, sha = best_known.load, best_known.hashlib.sha256
+    monkeypatch.setattr(best_known, "load", lambda: reads.append(1) or load())
+    monkeypatch.setattr(best_known.hashlib, "sha256", lambda: hashes.append(1) or sha())
+    assert best_known.best(p) == 12.0 and best_known.best_lkh(p) == 12.0
+    assert best_known.best(p) == 12.0 and len(reads) == 1 and hashes == []  # hashed by record
+    best_known.record(p, 9.0, {"by": "the project's ils, one run"})
+    assert best_known.best(p) == 9.0 and best_known.best_lkh(p) == 12.0  # the new file read
+    other = Problem(np.array([[0.0, 2.0, 3.0], [2.0, 0.0, 1.0], [3.5, 1.0, 0.0]]), name="tri")
+    assert best_known.best(other) is None and len(hashes) == 1  # another instance, same name
