@@ -22,6 +22,7 @@ import numpy as np
 
 from htetran_opt.model.lattice import CENTROID_OFFSETS, MORPHOLOGIES, placement_table
 from htetran_opt.motion.parts import MovePlan, Part
+from htetran_opt.motion.primitives import _same_b2_config
 
 _TABLE = placement_table()
 #: quarter turns tried per heading change (in quarters, mod 4): a half turn either way
@@ -31,16 +32,13 @@ _KS = {0: (0,), 1: (1,), 2: (2, -2), 3: (-1,)}
 @cache
 def _same_b2_table() -> tuple[np.ndarray, np.ndarray]:
     """(20, 5) configuration of shape m with B2 on configuration c's B2, and (20, 5, 2) the
-    offset change to it."""
+    offset change to it (``primitives._same_b2_config`` of every pair, for look-ups)."""
     n_conf, n_m = len(_TABLE), len(MORPHOLOGIES)
     conf = np.zeros((n_conf, n_m), dtype=np.int64)
     off = np.zeros((n_conf, n_m, 2), dtype=np.int64)
     for c in range(n_conf):
-        b2 = _TABLE[c][1]
         for m in range(n_m):
-            r = next(r for r in range(4) if _TABLE[4 * m + r][1][2] == b2[2])
-            conf[c, m] = 4 * m + r
-            off[c, m] = b2[:2] - _TABLE[4 * m + r][1][:2]
+            conf[c, m], off[c, m] = _same_b2_config(c, m)
     return conf, off
 
 
@@ -101,9 +99,16 @@ class DirectMoves:
 
     def direct_known(self, variant: int, k: int, cs: int, os_, cg: int, og) -> MovePlan:
         """The direct move that :meth:`direct_costs` found clear (variant 0 or 1, k quarter
-        turns), built without checking again."""
+        turns), built without checking the drive again. Never None (callers cache the move):
+        a move that cannot be built so is an error, not a missing move."""
         name = ("direct-source", "direct-target")[variant]
-        return self._direct(name, cs, np.asarray(os_), cg, np.asarray(og), True, only_k=k)
+        mv = self._direct(name, cs, np.asarray(os_), cg, np.asarray(og), True, only_k=k)
+        if mv is None:
+            at_s, at_g = (tuple(int(v) for v in o) for o in (os_, og))
+            raise RuntimeError(f"direct_known: {name} with {k} quarter turn(s) from "
+                               f"configuration {cs} at {at_s} to {cg} at {at_g} is not clear "
+                               f"by its look-ups (direct_costs disagrees)")
+        return mv
 
     def direct(self, cs: int, os_, cg: int, og, drive_ok: bool | None = None):
         """The cheaper of the two direct moves that is clear, or None."""

@@ -1,0 +1,68 @@
+"""Direct moves (motion/direct): the vectorised prices, the one-at-a-time builds and the
+known-clear builds agree pair by pair; a known-clear build never yields None."""
+
+import numpy as np
+import pytest
+
+from htetran_opt.maps.workspace import from_text
+from htetran_opt.model.energy import EnergyModel
+from htetran_opt.model.lattice import MORPHOLOGIES, placement_table
+from htetran_opt.motion import direct
+from htetran_opt.motion.moves import MoveGraph
+
+ROOM = """\
+............
+............
+....##......
+............
+.......#....
+............
+"""
+
+
+@pytest.fixture(scope="module")
+def graph(robot):
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    return MoveGraph(ws, robot, EnergyModel.build(robot, "paper"))
+
+
+def _pairs(g, count=300, seed=0):
+    rng = np.random.default_rng(seed)
+    a, b = rng.integers(0, len(g.node_cfg), (2, count))
+    return g.node_cfg[a], g.node_off[a], g.node_cfg[b], g.node_off[b]
+
+
+def test_same_b2_puts_b2_on_the_same_wedge():
+    table = placement_table()
+    for c in range(len(table)):
+        for m in range(len(MORPHOLOGIES)):
+            got, off = direct.same_b2(c, m)
+            assert got // 4 == m
+            assert np.array_equal(table[got][1][:2] + off, table[c][1][:2])
+            assert table[got][1][2] == table[c][1][2]
+
+
+def test_direct_costs_direct_and_direct_known_agree(graph):
+    cs, os_, cg, og = _pairs(graph)
+    cost, var, quarters = graph.direct_costs(cs, os_, cg, og, choice=True)
+    assert 0 < np.isfinite(cost).sum() < len(cost)  # both kinds of pair are tried
+    for i in range(len(cs)):
+        one = graph.direct(int(cs[i]), os_[i], int(cg[i]), og[i])
+        if var[i] < 0:
+            assert one is None and not np.isfinite(cost[i])
+            continue
+        known = graph.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i],
+                                   int(cg[i]), og[i])
+        assert known is not None and known.cost == pytest.approx(cost[i], rel=1e-12)
+        assert one is not None and one.cost == pytest.approx(cost[i], rel=1e-12)
+
+
+def test_direct_known_that_cannot_be_built_raises(robot):
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    g = MoveGraph(ws, robot, EnergyModel.build(robot, "paper"))
+    cs, os_, cg, og = _pairs(g)
+    cost, var, quarters = g.direct_costs(cs, os_, cg, og, choice=True)
+    i = int(np.flatnonzero((var >= 0) & (quarters != 0))[0])
+    g.spin_ok = {k: np.zeros_like(m) for k, m in g.spin_ok.items()}  # no spin is clear now
+    with pytest.raises(RuntimeError, match="direct_known: direct-"):
+        g.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i], int(cg[i]), og[i])
