@@ -69,11 +69,6 @@ def part_hulls(q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
     return np.concatenate([v[:-1], v[1:]], axis=2).reshape(-1, 6, 2)
 
 
-def hull_wedges(hulls: np.ndarray) -> np.ndarray:
-    """(k, 3) sorted unique wedges (cx, cy, d) that the hulls overlap with positive area."""
-    return hull_wedges_many(hulls, np.zeros(len(hulls), dtype=np.int64), 1)[0]
-
-
 def hull_wedges_many(hulls: np.ndarray, owner: np.ndarray, n: int) -> list[np.ndarray]:
     """Per owner g, the (k, 3) sorted unique wedges (cx, cy, d) that its hulls (hull i belongs
     to ``owner[i]``) overlap with positive area: every candidate pair (hull, wedge in its box)
@@ -99,18 +94,30 @@ def hull_wedges_many(hulls: np.ndarray, owner: np.ndarray, n: int) -> list[np.nd
     first = np.r_[True, key[1:] != key[:-1]] if len(key) else np.zeros(0, dtype=bool)
     start = np.flatnonzero(first)
     group = np.cumsum(first) - 1  # the (owner, wedge) of each pair
-    rank = np.arange(len(key)) - start[group] if len(key) else group
     swept = np.zeros(len(start), dtype=bool)
-    lo_rank = 0
-    for hi_rank in (1, 4, 16, 64, np.inf):
-        sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~swept[group])
-        for k in range(0, len(sel), 100_000):
-            part = sel[k:k + 100_000]
-            dep = _sat_depth(hh[part], tri[part])
-            swept[group[part[dep > OVERLAP_EPS]]] = True
-        lo_rank = hi_rank
+    _mark_entered(swept, group, lambda part: _sat_depth(hh[part], tri[part]), OVERLAP_EPS,
+                  (1, 4, 16, 64, np.inf), 100_000)
     sw, so = w[start[swept]], own[start[swept]]
     return [sw[so == g].reshape(-1, 3) for g in range(n)]
+
+
+def _mark_entered(flag: np.ndarray, group: np.ndarray, depth, eps: float, bands,
+                  chunk: int) -> None:
+    """Set ``flag[group[k]]`` where pair k's overlap ``depth(indices)[..]`` exceeds ``eps``.
+    ``group`` (one label per pair, equal labels adjacent) ranks the pairs within their group;
+    the pairs of rank below ``bands[0]`` are tested first, then those up to ``bands[1]``, ...,
+    each band only for the groups not yet flagged, ``chunk`` pairs a call: most groups are
+    settled by their first pairs, so their other pairs are never tested."""
+    n = len(group)
+    start = np.flatnonzero(np.r_[True, group[1:] != group[:-1]]) if n else np.zeros(0, int)
+    rank = np.arange(n) - np.repeat(start, np.diff(np.r_[start, n]))
+    lo_rank = 0
+    for hi_rank in bands:
+        sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~flag[group])
+        for k in range(0, len(sel), chunk):
+            part = sel[k:k + chunk]
+            flag[group[part[depth(part) > eps]]] = True
+        lo_rank = hi_rank
 
 
 class BlockedGrid:
@@ -169,10 +176,6 @@ class BlockedGrid:
         start = np.repeat(np.cumsum(count) - count, count)
         return np.repeat(box, count), np.repeat(a, count) + np.arange(int(count.sum())) - start
 
-    def hulls_hit(self, hulls: np.ndarray, eps: float = OVERLAP_EPS) -> np.ndarray:
-        """(p,) True where hull p (6 points, cell units) enters a blocked wedge."""
-        return self.groups_hit(hulls, np.arange(len(hulls)), len(hulls), eps)
-
     def groups_hit(self, hulls: np.ndarray, group: np.ndarray, n: int,
                    eps: float = OVERLAP_EPS, chunk: int = 50_000) -> np.ndarray:
         """(n,) True where some hull of group g (hull i is in ``group[i]``) enters a blocked
@@ -196,17 +199,8 @@ class BlockedGrid:
         h, tri = h[box], tri[box]
         order = np.argsort(grp[h], kind="stable")
         h, tri = h[order], tri[order]
-        g = grp[h]
-        start = np.flatnonzero(np.r_[True, g[1:] != g[:-1]])
-        rank = np.arange(len(g)) - np.repeat(start, np.diff(np.r_[start, len(g)]))
-        lo_rank = 0
-        for hi_rank in (4, 16, 64, np.inf):
-            sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~hit[g])
-            for k in range(0, len(sel), chunk):
-                part = sel[k:k + chunk]
-                dep = _sat_depth(hu[h[part]], tri[part])
-                hit[g[part[dep > eps]]] = True
-            lo_rank = hi_rank
+        _mark_entered(hit, grp[h], lambda part: _sat_depth(hu[h[part]], tri[part]), eps,
+                      (4, 16, 64, np.inf), chunk)
         return hit
 
     def clearance(self, hulls: np.ndarray, cap: float = 0.5) -> float:
@@ -294,5 +288,4 @@ def _pt_seg(points: np.ndarray, segs: np.ndarray) -> np.ndarray:
 
 
 __all__ = ["MORPHOLOGIES", "BlockedGrid", "OVERLAP_EPS", "STEP_RAD", "group_min_distance",
-           "hull_wedges", "hull_wedges_many", "part_hulls", "placement_pose",
-           "placement_triangles"]
+           "hull_wedges_many", "part_hulls", "placement_pose", "placement_triangles"]
