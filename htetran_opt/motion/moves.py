@@ -26,14 +26,14 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from htetran_opt.model.lattice import CENTROID_OFFSETS, placement_table, wedge_centroid
+from htetran_opt.model.lattice import CENTROID_OFFSETS, placement_table
 from htetran_opt.model.morphology import servo_angles_rad
 from htetran_opt.motion.clearance import Clearances
 from htetran_opt.motion.direct import DirectMoves
 from htetran_opt.motion.footprint import block_vertices
 from htetran_opt.motion.parts import MovePlan, Part, price_parts
 from htetran_opt.motion.primitives import lattice
-from htetran_opt.motion.sweep import BlockedGrid
+from htetran_opt.motion.sweep import BlockedGrid, placement_pose
 
 _TABLE = placement_table()
 #: Drives are checked in pieces of at most this length [cells] (small boxes around them).
@@ -148,9 +148,8 @@ class MoveGraph(DirectMoves, Clearances):
 
     # ------------------------------------------------------------------ poses and checks
     def pose(self, config: int, offset) -> np.ndarray:
-        b2 = _TABLE[config][1]
-        x, y = wedge_centroid((int(b2[0] + offset[0]), int(b2[1] + offset[1]), int(b2[2])))
-        return np.array([x, y, math.pi / 2 * int(b2[2]), *self.servo[config // 4]])
+        """(6,) pose in cell units of placement ``config`` at cell ``offset``."""
+        return placement_pose(config, offset, self.servo)
 
     def drives_clear(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         """(p,) True where the straight drives q_from[i] -> q_to[i] (cell units, same
