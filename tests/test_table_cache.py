@@ -128,3 +128,45 @@ def test_default_folder(monkeypatch, tmp_path):
     assert table_cache.cache_dir() == tmp_path / ".cache" / "htetran-opt"
     monkeypatch.setenv(table_cache.ENV_VAR, str(tmp_path / "x"))
     assert table_cache.cache_dir() == tmp_path / "x"
+
+
+def test_writing_a_table_removes_only_its_files_of_other_keys(cache):
+    cache.mkdir()
+    old = cache / f"demo-{'0' * 24}.npz"
+    older = cache / f"demo-{'9abc' * 6}.npz"
+    keep = {  # what the cache does not name so, or names for another table: left alone
+        "other": cache / f"demo2-{'0' * 24}.npz",
+        "hyphen": cache / f"demo-x-{'0' * 24}.npz",
+        "short": cache / f"demo-{'0' * 23}.npz",
+        "upper": cache / f"demo-{'A' * 24}.npz",
+        "tmp": cache / f"demo-{'1' * 24}.abc123.tmp",
+        "suffix": cache / f"demo-{'2' * 24}.npz.bak",
+        "text": cache / "demo-notes.txt",
+    }
+    for p in (old, older, *keep.values()):
+        p.write_bytes(b"x")
+    folder = cache / f"demo-{'3' * 24}.npz"  # a folder named like a file: not removed
+    folder.mkdir()
+    outside = cache.parent / "outside.npz"
+    outside.write_bytes(b"y")
+    link = cache / f"demo-{'4' * 24}.npz"
+    link.symlink_to(outside)
+    key = "ab" * 32
+    got = table_cache.load_or_build("demo", key, lambda: {"a": np.arange(3)})
+    assert np.array_equal(got["a"], np.arange(3))
+    new = table_cache.cache_path("demo", key)
+    assert new.is_file() and not old.exists() and not older.exists()
+    assert all(p.read_bytes() == b"x" for p in keep.values())
+    assert folder.is_dir() and link.is_symlink() and outside.read_bytes() == b"y"
+    # a hit writes nothing and so removes nothing
+    old.write_bytes(b"x")
+    table_cache.load_or_build("demo", key, lambda: pytest.fail("rebuilt"))
+    assert old.exists()
+
+
+def test_a_new_key_replaces_the_lattice_file(cache, servo, monkeypatch):
+    _lattice(servo)
+    first = _file(cache)
+    monkeypatch.setattr(table_cache, "FORMAT_VERSION", table_cache.FORMAT_VERSION + 1)
+    _lattice(servo)  # another key: built again, the first file removed
+    assert _file(cache) != first and not first.exists()

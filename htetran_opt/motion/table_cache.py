@@ -9,6 +9,9 @@ of its arrays; a file that cannot be read, holds another key or whose arrays do 
 digest is rebuilt with a one-line warning (log ``htetran_opt.motion.table_cache``). Files are
 written to a temporary name and renamed, so a reader never sees half a file; a cache folder
 that cannot be created or written is skipped (the tables are built in every process then).
+Writing a table's file removes that table's files of other keys in the folder (only files
+named as the cache names them), so edits do not pile up stale files; tables of two robots
+(other servo angles, so other keys) then replace each other's file.
 
 The folder: ``HTETRAN_OPT_CACHE_DIR`` if set and not empty, else ``~/.cache/htetran-opt``.
 """
@@ -19,6 +22,7 @@ import hashlib
 import json
 import logging
 import os
+import re
 import tempfile
 import zipfile
 from collections.abc import Callable, Iterable
@@ -78,7 +82,8 @@ def load_or_build(name: str, key: str,
             return got
         log.warning("%s: %s; rebuilding the %s tables", path, why, name)
     arrays = {k: np.asarray(v) for k, v in build().items()}
-    _write(path, key, arrays)
+    if _write(path, key, arrays):
+        _prune(name, path)
     return arrays
 
 
@@ -98,7 +103,8 @@ def _read(path: Path, key: str):
     return data, ""
 
 
-def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
+def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> bool:
+    """Write the cache file atomically; False when the folder cannot be written."""
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -109,14 +115,37 @@ def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
         os.replace(tmp, path)
         tmp = None
         log.debug("%s: %s tables cached", path, path.stem)
+        return True
     except OSError as exc:  # read-only or full folder: build in every process instead
         log.debug("%s: not cached (%s)", path, exc)
+        return False
     finally:
         if tmp is not None:
             try:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def _prune(name: str, kept: Path) -> None:
+    """Remove the other files of table ``name`` beside ``kept`` (just written): files of
+    other keys, left by earlier sources or parameters. Only regular files named exactly as
+    :func:`cache_path` names them (``<name>-<24 hex>.npz``) are removed, nothing else."""
+    pattern = re.compile(re.escape(name) + r"-[0-9a-f]{24}\.npz")
+    try:
+        entries = list(kept.parent.iterdir())
+    except OSError:
+        return
+    for entry in entries:
+        if entry.name == kept.name or not pattern.fullmatch(entry.name):
+            continue
+        try:
+            if entry.is_symlink() or not entry.is_file():
+                continue
+            entry.unlink()
+            log.debug("%s: removed (another key of the %s tables)", entry, name)
+        except OSError as exc:
+            log.debug("%s: not removed (%s)", entry, exc)
 
 
 __all__ = ["ENV_VAR", "FORMAT_VERSION", "arrays_digest", "cache_dir", "cache_path",
