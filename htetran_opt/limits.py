@@ -49,6 +49,8 @@ def seed32(seed: int) -> int:
 #: the slowest --speed (a fraction of the time-optimal speed): slower profiles stretch every
 #: phase past what the jerk-limited planner can represent (ruckig fails below ~1e-4)
 MIN_SPEED = 0.01
+#: slowest drive pace (fraction of the planar limits) a plan may be given
+MIN_PACE = 0.05
 #: the longest time limit a solver or tiler accepts [s] (about 11.6 days); larger values
 #: overflow the back-ends' millisecond clocks
 MAX_TIME_LIMIT_S = 1e6

@@ -75,7 +75,8 @@ def check_motion_args(args) -> None:
 def summary_lines(traj: dict) -> list[str]:
     """Human-readable lines of a plan.json ``trajectory`` section."""
     lines = [
-        f"trajectory ({traj['mode']}, speed {traj['speed']:g}): {traj['time_s']:.1f} s, "
+        f"trajectory ({traj['mode']}, speed {traj['speed']:g}, pace {traj.get('pace', 1.0):g}): "
+        f"{traj['time_s']:.1f} s, "
         f"{traj['energy_J']:.1f} J = translation {traj['translation_J']:.1f} + "
         f"transformation {traj['transformation_J']:.1f} + orientation "
         f"{traj['orientation_J']:.1f} J (idle {traj['idle_J']:.1f} J)"

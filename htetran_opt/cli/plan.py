@@ -36,7 +36,7 @@ from htetran_opt.planning.pipeline import plan
 FLAGS = {"solver": "--solver", "objective": "--objective", "profile": "--profile",
          "tiling": "--tiling", "seed": "--seed",
          "time_limit": "--time-limit", "closed": "--open", "travel": "--travel",
-         "pose_choice": "--poses", "motion": "--mode", "speed": "--speed"}
+         "pose_choice": "--poses", "motion": "--mode", "speed": "--speed", "pace": "--pace"}
 
 
 def add_parser(sub) -> None:
@@ -77,6 +77,11 @@ def add_parser(sub) -> None:
                    help="choose every tile's configuration together with the order, or "
                         "--no-poses: keep the tiler's (default: by the objective, on for "
                         "time, energy and weighted:W, off for cost-weight)")
+    p.add_argument("--pace", default="auto", metavar="auto|P",
+                   help="drive pace, a fraction P in (0, 1] of the planar limits (velocity x P, "
+                        "acceleration x P^2, jerk x P^3); auto (default): by the objective, "
+                        "full for cost-weight and time, the pace that minimises energy or "
+                        "weighted:W as driven")
     p.add_argument("--json", action="store_true",
                    help="print a machine-readable summary (JSON) on stdout instead of text")
     add_quiet(p)
@@ -90,9 +95,19 @@ def params_from_args(args) -> PlanParams:
                           tiling=args.tiling,
                           seed=args.seed, time_limit=args.time_limit, closed=not args.open,
                           travel=args.travel, pose_choice=args.poses, motion=args.mode,
-                          speed=args.speed)
+                          speed=args.speed, pace=_pace_arg(args.pace))
     except ParamsError as exc:
         raise HtetranError(f"{FLAGS.get(exc.field, exc.field)}: {exc.reason}") from None
+
+
+def _pace_arg(text: str):
+    """``--pace``: None for auto, else the number (PlanParams checks its range)."""
+    if text == "auto":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise HtetranError(f"--pace: expected auto or a number in (0, 1], got {text!r}") from None
 
 
 def run(args) -> int:
@@ -128,7 +143,7 @@ def summary_dict(doc: dict, written) -> dict:
     """The ``--json`` summary: the plan's headline figures and the files written."""
     traj = doc.get("trajectory") or {}
     keys = ("time_s", "energy_J", "translation_J", "transformation_J", "orientation_J",
-            "idle_J", "motion_energy_J", "mode", "speed")
+            "idle_J", "motion_energy_J", "mode", "speed", "pace")
     return {
         "map": doc["map"], "tiles": len(doc["tiles"]), "regions": len(doc["regions"]),
         "free_wedges": doc["free_wedges"], "covered_wedges": doc["covered_wedges"],

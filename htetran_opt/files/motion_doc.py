@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from htetran_opt.errors import PlanFileError
+from htetran_opt.limits import MIN_PACE
 from htetran_opt.model.lattice import MORPHOLOGIES
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.assemble import ENERGY_RATE_HZ, Motion, _check_mode, build_motion
@@ -144,16 +145,27 @@ def _check_blocks(doc: dict, q: np.ndarray, cell: float, origin, where: str) -> 
             f"{tiles[i]['morphology']} on its blocks {tiles[i]['blocks']}")
 
 
+def doc_pace(doc: dict, where: str = "plan.json") -> float:
+    """The drive pace a plan document records (``pace``; 1 for files written before it)."""
+    pace = doc.get("pace", 1.0)
+    if isinstance(pace, bool) or not isinstance(pace, int | float) or not (
+            math.isfinite(pace) and MIN_PACE <= pace <= 1):
+        raise PlanFileError(f"{where}: pace must be a number in [{MIN_PACE:g}, 1], got {pace!r}")
+    return float(pace)
+
+
 def motion_from_doc(doc: dict, robot: Robot, *, mode: str = "sequential", speed: float = 1.0,
                     method: str = "ruckig", where: str = "plan.json") -> Motion:
-    """Rebuild the trajectories of a plan document (see :func:`motion_inputs_from_doc`)."""
+    """Rebuild the trajectories of a plan document (see :func:`motion_inputs_from_doc`), at
+    the drive pace it records (:func:`doc_pace`)."""
     _check_mode(mode)
+    pace = doc_pace(doc, where)
     q, morph, tours, closed, footprint, vias = motion_inputs_from_doc(doc, robot, where)
     reason = (f"{where} holds no free-space mask (trajectory.free_mask_hex): "
               "the swept footprint cannot be checked")
     return build_motion(q, morph, tours, robot, closed=closed, mode=mode, speed=speed,
                         method=method, footprint=footprint, no_footprint_reason=reason,
-                        vias=vias)
+                        vias=vias, pace=pace)
 
 
 def _via_record(a: int, b: int, p) -> dict:
@@ -175,6 +187,7 @@ def trajectory_section(motion: Motion, cost: dict | None = None, *,
     out = {
         "mode": motion.mode,
         "speed": motion.speed,
+        "pace": motion.pace,
         "method": motion.method,
         "energy_rate_hz": ENERGY_RATE_HZ,
         **tot,

@@ -11,6 +11,7 @@ import numpy as np
 from htetran_opt.errors import PlanFileError
 from htetran_opt.files.frames import doc_points, frame_of
 from htetran_opt.model.lattice import MORPHOLOGIES
+from htetran_opt.motion.assemble import plan_pace
 from htetran_opt.planning.pipeline import Plan
 
 SCHEMA = "htetran-opt/plan/1"
@@ -34,6 +35,8 @@ def plan_to_dict(plan: Plan, motion=None, *, export_files: list[str] | None = No
         "profile": plan.profile,
         "solver": plan.solver,
         "objective": plan.params.objective,  # what the tour minimised
+        "pace": plan_pace(plan),  # the drive's pace: fraction of the planar limits
+        "searches": [dict(s) for s in plan.searches],  # the tour searches per region
         "seed": plan.seed,
         "closed": plan.closed,
         "tiles": [

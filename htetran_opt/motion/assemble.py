@@ -132,6 +132,7 @@ class Motion:
     footprint: Footprint | None = field(default=None, repr=False)
     timings_s: dict = field(default_factory=dict)
     vias: dict = field(default_factory=dict, repr=False)  # (from, to) -> (k, 2) points [m]
+    pace: float = 1.0  # the drive's pace: fraction of the planar limits (``limits`` hold it)
 
     def totals(self) -> MotionTotals:
         return MotionTotals.of([t.report for t in self.tours])
@@ -161,7 +162,7 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
                  mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
                  footprint: Footprint | None = None, no_footprint_reason: str | None = None,
                  vias: dict | None = None, energy_rate_hz: float | None = ENERGY_RATE_HZ,
-                 nonstop: bool = True) -> Motion:
+                 nonstop: bool = True, pace: float = 1.0) -> Motion:
     """Trajectories through the poses ``q`` (n, 6) of tiles with morphology indices ``morph``,
     one per tour in ``tours`` (pairs (region, tile indices in order)).
 
@@ -172,10 +173,11 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
     anchor passes (a route around obstacles): the move becomes k + 1 segments, the first
     changing shape and heading, every via pose in the destination shape and heading.
     In blended mode without a ``footprint`` every segment falls back to sequential with
-    ``no_footprint_reason``.
+    ``no_footprint_reason``. ``pace``: the drive's pace, a fraction of the planar limits
+    (:func:`~htetran_opt.motion.kinematics.robot_limits`; a plan's objective chooses it).
     """
     _check_mode(mode)
-    limits, power = robot_limits(robot), robot_power_model(robot)
+    limits, power = robot_limits(robot, pace), robot_power_model(robot)
     table = _loads_table(robot)
     servo = servo_angles_rad(robot)
     out, timings = [], {"plan": 0.0, "blend_check": 0.0, "energy": 0.0}
@@ -247,17 +249,27 @@ def build_motion(q: np.ndarray, morph: np.ndarray, tours, robot: Robot, *, close
         out.append(TourMotion(int(region), tuple(order), closed and len(order) > 1, traj, loads,
                               report, records))
     return Motion(mode, float(speed), method, limits, power, tuple(out), footprint, timings,
-                  dict(vias or {}))
+                  dict(vias or {}), float(pace))
 
 
 def plan_motion(plan, *, mode: str = "sequential", speed: float = 1.0, method: str = "ruckig",
-                tol_m: float = CONTACT_TOL_M, nonstop: bool = True) -> Motion:
-    """Trajectories of a :class:`htetran_opt.planning.pipeline.Plan`, one per region tour."""
+                tol_m: float = CONTACT_TOL_M, nonstop: bool = True,
+                pace: float | None = None) -> Motion:
+    """Trajectories of a :class:`htetran_opt.planning.pipeline.Plan`, one per region tour,
+    at the plan's drive pace (``plan.params.pace``) unless ``pace`` is given."""
     fp = Footprint.from_workspace(plan.workspace, tol_m) if mode == "blended" else None
+    if pace is None:
+        pace = plan_pace(plan)
     return build_motion(tile_poses(plan.tiles, plan.robot), plan.tiles.morph,
                         [(t.region, t.order) for t in plan.tours], plan.robot, closed=plan.closed,
                         mode=mode, speed=speed, method=method, footprint=fp,
-                        vias=plan_vias(plan), nonstop=nonstop)
+                        vias=plan_vias(plan), nonstop=nonstop, pace=pace)
+
+
+def plan_pace(plan) -> float:
+    """The drive pace a plan drives at: what its parameters record (1 when none is set)."""
+    pace = getattr(getattr(plan, "params", None), "pace", None)
+    return 1.0 if pace is None else float(pace)
 
 
 def _shape_of(hinges: np.ndarray, servo: np.ndarray) -> int:

@@ -27,11 +27,16 @@ from htetran_opt.model.morphology import SWUNG, kinematic_swings, servo_angles_r
 from htetran_opt.model.robot import Robot
 
 
-def robot_limits(robot: Robot) -> tj.Limits:
-    """Kinematic limits from the robot description ([limits] of robot.toml)."""
+def robot_limits(robot: Robot, pace: float = 1.0) -> tj.Limits:
+    """Kinematic limits from the robot description ([limits] of robot.toml).
+
+    ``pace`` in (0, 1]: the drive's pace, a fraction of its planar limits applied as a time
+    scale (velocity x pace, acceleration x pace^2, jerk x pace^3), so every drive profile is
+    the full-pace one slowed by 1 / pace; turns and shape changes keep their limits."""
+    p = float(pace)
     return tj.Limits(
-        planar=tj.AxisLimits(robot.planar_v_mps, robot.planar_a_mps2, robot.planar_j_mps3,
-                             "planar"),
+        planar=tj.AxisLimits(robot.planar_v_mps * p, robot.planar_a_mps2 * p**2,
+                             robot.planar_j_mps3 * p**3, "planar"),
         heading=tj.AxisLimits(robot.heading_w_radps, robot.heading_a_radps2,
                               robot.heading_j_radps3, "heading"),
         hinge=tj.AxisLimits(robot.hinge_w_radps, robot.hinge_a_radps2, robot.hinge_j_radps3,

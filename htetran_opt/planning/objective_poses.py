@@ -28,6 +28,7 @@ planned collision-free like any other.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
@@ -144,26 +145,52 @@ class SharedPricer(MovePricer):
         return mv
 
 
-def planned_values(objective: str, pricing: MovePricing, graph, alt: Tiles):
+@dataclass
+class PoseCache:
+    """What the pose choices of one plan share (its searches at several weights choose
+    configurations of the same tiles): ``moves``, planned moves by lattice node pair;
+    ``scales``, the detour scale of configuration pairs (:func:`planned_values`) by
+    ``src * len(alt) + dst``. Neither depends on the objective."""
+
+    moves: dict = field(default_factory=dict)
+    scales: dict = field(default_factory=dict)
+
+
+def planned_values(objective: str, pricing: MovePricing, graph, alt: Tiles,
+                   scales: dict | None = None):
     """``price(alt, src, dst)`` for :func:`best_configs`: the closed-form objective value of
     each direct move (:func:`move_values`); a move between configurations that no direct
     motion joins is scaled as the objective's matrix scales it (the planner's bounded search
     cost over its lower bound, :func:`htetran_opt.planning.objectives._scale`), so a
-    configuration is not chosen for a cheap move it cannot make directly."""
+    configuration is not chosen for a cheap move it cannot make directly. ``scales``
+    (:attr:`PoseCache.scales`) keeps those scales across calls."""
     closed_form = move_values(objective, pricing)
     nodes = TileNodes.of(graph, alt)
     pricer = MovePricer(graph, alt, nodes)
+    scales = {} if scales is None else scales
+    m = len(alt)
+
+    def detour(src, dst):
+        keys = src * m + dst
+        got = np.array([scales.get(k, np.nan) for k in keys.tolist()], dtype=float)
+        todo = np.flatnonzero(np.isnan(got))
+        if len(todo):
+            a, b = src[todo], dst[todo]
+            direct = graph.direct_costs(nodes.config[a], nodes.offset[a], nodes.config[b],
+                                        nodes.offset[b])
+            val = np.ones(len(todo))
+            far = np.flatnonzero(~np.isfinite(direct) & (a != b))
+            if len(far):
+                val[far] = _scale(pricer.near_costs(a[far], b[far]),
+                                  pricer.lower_bound(a[far], b[far]))
+            got[todo] = val
+            scales.update(zip(keys[todo].tolist(), val.tolist(), strict=True))
+        return got
 
     def price(tiles, src, dst):
-        src, dst = np.asarray(src), np.asarray(dst)
+        src, dst = np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64)
         out = np.asarray(closed_form(alt, src, dst), dtype=float)
-        direct = graph.direct_costs(nodes.config[src], nodes.offset[src], nodes.config[dst],
-                                    nodes.offset[dst])
-        far = np.flatnonzero(~np.isfinite(direct) & (src != dst))
-        if len(far):
-            a, b = src[far], dst[far]
-            out[far] *= _scale(pricer.near_costs(a, b), pricer.lower_bound(a, b))
-        return out
+        return out * detour(src, dst)
 
     return price
 
@@ -195,7 +222,7 @@ def min_config_problem(problem, alt: Tiles, opts: list[np.ndarray], base: np.nda
 def objective_poses(objective: str, robot, model, graph, tiles: Tiles, alt: Tiles, options,
                     base: np.ndarray, index: np.ndarray, problem, result, tour, closed: bool,
                     improver: str, seed: int, time_limit, region_tour, polish=None,
-                    solver: str | None = None):
+                    solver: str | None = None, cache: PoseCache | None = None):
     """The region tour and tiles, configurations chosen for ``objective`` (see the module).
 
     ``tiles``/``tour``: the plan's tiles and the region's tour in the tiler's configurations;
@@ -203,12 +230,14 @@ def objective_poses(objective: str, robot, model, graph, tiles: Tiles, alt: Tile
     ``options``: per tile its configurations (indices into ``alt``, from
     :func:`reachable_options`), ``base`` (n,) each tile's own; ``region_tour(tiles, result,
     pricer)`` plans a tour's moves (``pipeline._region_tour``). ``solver``: also start the
-    alternation from this solver's tour of :func:`min_config_problem`. Returns ``(tour,
+    alternation from this solver's tour of :func:`min_config_problem`. ``cache``: what the
+    calls of one plan share (:class:`PoseCache`). Returns ``(tour,
     tiles, value before, value after)``; the tour and tiles given when nothing drives
     better."""
     pricing = MovePricing.of(robot)
-    shared: dict = {}
-    price = planned_values(objective, pricing, graph, alt)
+    cache = PoseCache() if cache is None else cache
+    shared = cache.moves
+    price = planned_values(objective, pricing, graph, alt, cache.scales)
     opts = [options[t] for t in index]
     own = np.asarray(base[index], dtype=np.int64)
     start_val = driven_value(robot, tiles, tour[0], closed, objective, pricing)

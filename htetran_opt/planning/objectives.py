@@ -56,6 +56,35 @@ def weight_of(objective: str) -> float:
     raise ValueError(f"objective {objective!r} has no time weight")
 
 
+#: The time weights the tour search of time, energy and weighted:W runs at: the objective's
+#: own and its neighbours here (a search at a nearby weight often finds the better tour).
+SEARCH_WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def objective_name(weight: float) -> str:
+    """The objective of time weight ``weight``: time (1), energy (0), else weighted:W."""
+    if weight >= 1.0:
+        return "time"
+    if weight <= 0.0:
+        return "energy"
+    return f"weighted:{weight:g}"
+
+
+def search_objectives(objective: str) -> tuple[str, ...]:
+    """The objectives the tour search of ``objective`` runs for: itself first, then the
+    weights of :data:`SEARCH_WEIGHTS` within 0.25 of its own (the plan keeps the tour that
+    drives best for ``objective``); ``cost-weight`` alone."""
+    if objective == COST_WEIGHT:
+        return (objective,)
+    w = weight_of(objective)
+    out = [objective]
+    for v in SEARCH_WEIGHTS:
+        name = objective_name(v)
+        if 0.0 < abs(v - w) <= 0.25 + 1e-9 and name not in out:
+            out.append(name)
+    return tuple(out)
+
+
 def combine(objective: str, pricing: MovePricing, time_s, energy_J) -> np.ndarray:
     """The objective value of moves with these times [s] and motion energies [J]."""
     w = weight_of(objective)

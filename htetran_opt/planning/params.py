@@ -24,7 +24,7 @@ from typing import Any
 
 import solvers
 from htetran_opt.errors import HtetranError
-from htetran_opt.limits import MAX_TIME_LIMIT_S, MIN_SPEED
+from htetran_opt.limits import MAX_TIME_LIMIT_S, MIN_PACE, MIN_SPEED
 from htetran_opt.model.morphology import PROFILES
 from htetran_opt.tiling import METHODS as TILING_METHODS
 from trajectories import FORMATS as EXPORT_FORMATS
@@ -131,6 +131,10 @@ class PlanParams:
     pose_choice: bool | None = None
     motion: str = "sequential"  # trajectory mode, see MOTION_MODES
     speed: float = 1.0  # in (0, 1]: 1 is time-optimal, less stretches every phase
+    #: the drive's pace, a fraction of the planar limits (velocity x pace, acceleration x
+    #: pace^2, jerk x pace^3); None: by the objective (full pace for cost-weight and time,
+    #: the pace that minimises energy or weighted:W as driven), the plan records it
+    pace: float | None = None
 
     def __post_init__(self):
         def set_(name, value):  # normalised values of a frozen instance
@@ -168,6 +172,13 @@ class PlanParams:
                 math.isfinite(s) and MIN_SPEED <= s <= 1):
             raise ParamsError("speed", f"expected a number in [{MIN_SPEED:g}, 1], got {s!r}")
         set_("speed", float(s))
+        if self.pace is not None:
+            p = self.pace
+            if isinstance(p, bool) or not isinstance(p, int | float) or not (
+                    math.isfinite(p) and MIN_PACE <= p <= 1):
+                raise ParamsError("pace", f"expected a number in [{MIN_PACE:g}, 1] or none, "
+                                  f"got {p!r}")
+            set_("pace", float(p))
 
     @property
     def solver_options(self) -> dict[str, Any]:
@@ -199,7 +210,8 @@ class PlanParams:
     def from_mapping(cls, doc: Mapping[str, Any], where: str = "<parameters>"):
         """Parameters from a mapping (a TOML table): the keys are the field names, missing keys
         keep their defaults, unknown keys are refused with the nearest known one;
-        ``time_limit = "none"`` means no limit. Errors say ``where`` and the key."""
+        ``time_limit = "none"`` means no limit, ``pace = "auto"`` the objective's pace. Errors say
+        ``where`` and the key."""
         if not isinstance(doc, Mapping):
             raise ParamsError("parameters", f"expected a table, got {type(doc).__name__}",
                               where)
@@ -209,9 +221,10 @@ class PlanParams:
                 raise ParamsError(str(key), f"unknown key{did_you_mean(key, known)}; expected "
                                   f"one of {', '.join(known)}", where)
         values = dict(doc)
-        for key in ("time_limit",):
-            if values.get(key) == "none":
-                values[key] = None
+        if values.get("time_limit") == "none":
+            values["time_limit"] = None
+        if values.get("pace") == "auto":
+            values["pace"] = None
         if isinstance(values.get("options"), Mapping):
             values["options"] = dict(values["options"])
         try:

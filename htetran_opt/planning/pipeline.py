@@ -19,14 +19,19 @@ from htetran_opt.maps.workspace import Workspace
 from htetran_opt.model.energy import CostBreakdown, EnergyModel
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.moves import MoveGraph
+from htetran_opt.motion.pricing import MovePricing
 from htetran_opt.planning.move_costs import MovePricer, TileNodes, split_unreachable
 from htetran_opt.planning.objective_poses import (
+    PoseCache,
+    SharedPricer,
     _tour_pairs,
+    driven_value,
     objective_poses,
     reachable_options,
     replace_tiles,
 )
-from htetran_opt.planning.objectives import objective_problem
+from htetran_opt.planning.objectives import objective_problem, search_objectives
+from htetran_opt.planning.pace import choose_pace
 from htetran_opt.planning.params import (  # noqa: F401 - DEFAULT_SOLVER, TRAVEL_MODES re-exported
     DEFAULT_SOLVER,
     TRAVEL_MODES,
@@ -93,6 +98,9 @@ class Plan:
     params: PlanParams = field(default_factory=PlanParams)  # what the plan was made with
     #: tiles no collision-free motion reaches (removed from the tiling, counted uncovered)
     unreachable: tuple = ()
+    #: per region toured under time, energy or weighted:W: the searches run (the objective
+    #: and its neighbouring weights) and the one whose tour was kept
+    searches: tuple = ()
 
     # the choices plan.json records, read from the parameters
     profile = property(lambda self: self.params.profile)
@@ -313,6 +321,9 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             options = reachable_options(moves_graph, alt, options, choice)
     tours, region_costs = [], []
     graph = None
+    pricing = MovePricing.of(robot)
+    pose_cache = PoseCache()  # what the pose choices of the searches share
+    search_log: list[dict] = []  # per region: the searches run and the one kept
     regions = np.unique(tiling.region)
     sizes = {int(r): int((tiling.region == r).sum()) for r in regions}
     for r in sorted(sizes, key=lambda r: (-sizes[r], r)):
@@ -323,48 +334,72 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
             continue
         step(f"costs region {r} ({len(index)} tiles)")
         t1 = time.perf_counter()
-        pricer = MovePricer(moves_graph, tiles.take(index),
-                            TileNodes.of(moves_graph, tiles.take(index)))
+        pricer = SharedPricer(moves_graph, tiles.take(index),
+                              TileNodes.of(moves_graph, tiles.take(index)), pose_cache.moves)
         problem, lengths = region_problem(ws, tiles, index, model, closed,
                                           f"{ws.name}/region{r}", travel, graph,
                                           pricer if travel == "geodesic" else None)
-        # the solver minimises the chosen objective; the plan is priced in all of them
-        problem = objective_problem(problem, params.objective, robot, model, tiles.take(index),
-                                    pricer if travel == "geodesic" else None)
+        # the solver minimises the chosen objective; the plan is priced in all of them.
+        # Under time, energy or weighted:W (dense, geodesic) the search also runs for the
+        # neighbouring weights and the tour that drives best for the objective is kept
+        pooled = (params.objective != "cost-weight" and travel == "geodesic"
+                  and len(index) <= DENSE_MAX_TILES)
+        searches = search_objectives(params.objective) if pooled else (params.objective,)
+        cw_problem, best, values = problem, None, []
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
-        if problem_hook is not None:
-            problem_hook(problem)
-        step(f"tour region {r} with {solver}")
-        t1 = time.perf_counter()
-        result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
-                               **solver_options)
-        if params.objective != "cost-weight" and isinstance(problem, solvers.Problem):
-            # the matrix cannot price straight runs; the tour is re-ordered for them
-            result = refine_result(result, problem, tiles.take(index), robot, params.objective,
-                                   closed)
-        timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
-        log.info("region %d: %d tiles toured by %s: %s, cost %.6g, %.2f s", r, len(index),
-                 result.solver, result.status.value, result.cost, result.wall_time_s)
-        step(f"moves region {r}")
-        t1 = time.perf_counter()
-        if (travel == "geodesic" and isinstance(problem, solvers.Problem)
-                and getattr(params, "objective", "cost-weight") == "cost-weight"):
-            improver = _polisher(chain)
-            result = _reprice(problem, pricer, result, improver, closed, seed, time_limit)
-        tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed, pricer)
-        timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
-        if pose_choice and by_objective and isinstance(problem, solvers.Problem):
+        for k, objective in enumerate(searches):
             t1 = time.perf_counter()
-            tour, tiles, before, after = objective_poses(
-                params.objective, robot, model, moves_graph, tiles, alt, options, choice, index,
-                problem, result, tour, closed, improver, seed, time_limit,
-                lambda tl, res, pr, ix=index, rg=r: _region_tour(ws, model, tl, ix, rg, res, None,
-                                                                 closed, pr),
-                _POLISH_OPTIONS.get(improver), solver)
-            log.info("region %d: poses for %s, driven %.6g -> %.6g", r, params.objective,
-                     before, after)
-            timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
-        elif pose_choice:
+            problem = objective_problem(cw_problem, objective, robot, model,
+                                        tiles.take(index),
+                                        pricer if travel == "geodesic" else None)
+            timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
+            if problem_hook is not None and k == 0:
+                problem_hook(problem)
+            step(f"tour region {r} with {solver}" + (f" ({objective})" if pooled else ""))
+            t1 = time.perf_counter()
+            result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
+                                   **solver_options)
+            if objective != "cost-weight" and isinstance(problem, solvers.Problem):
+                # the matrix cannot price straight runs; the tour is re-ordered for them
+                result = refine_result(result, problem, tiles.take(index), robot, objective,
+                                       closed)
+            timings["tour"] = timings.get("tour", 0.0) + time.perf_counter() - t1
+            log.info("region %d: %d tiles toured by %s for %s: %s, cost %.6g, %.2f s", r,
+                     len(index), result.solver, objective, result.status.value, result.cost,
+                     result.wall_time_s)
+            step(f"moves region {r}")
+            t1 = time.perf_counter()
+            if (travel == "geodesic" and isinstance(problem, solvers.Problem)
+                    and objective == "cost-weight"):
+                improver = _polisher(chain)
+                result = _reprice(problem, pricer, result, improver, closed, seed, time_limit)
+            tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed, pricer)
+            timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
+            posed_tiles = tiles
+            if pose_choice and by_objective and isinstance(problem, solvers.Problem):
+                t1 = time.perf_counter()
+                tour, posed_tiles, before, after = objective_poses(
+                    objective, robot, model, moves_graph, tiles, alt, options, choice, index,
+                    problem, result, tour, closed, improver, seed, time_limit,
+                    lambda tl, res, pr, ix=index, rg=r: _region_tour(ws, model, tl, ix, rg, res,
+                                                                     None, closed, pr),
+                    _POLISH_OPTIONS.get(improver), solver, cache=pose_cache)
+                log.info("region %d: poses for %s, driven %.6g -> %.6g", r, objective,
+                         before, after)
+                timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
+            if pooled:
+                value = driven_value(robot, posed_tiles, tour[0], closed, params.objective,
+                                     pricing)
+                log.info("region %d: search for %s drives %.6g for %s", r, objective, value,
+                         params.objective)
+                values.append(value)
+                if best is None or value < best[0] * (1 - 1e-9):
+                    best = (value, tour, posed_tiles, objective)
+        if pooled:
+            _, tour, tiles, found_by = best
+            search_log.append({"region": int(r), "searches": list(searches),
+                               "values": values, "kept": found_by})
+        if pose_choice and not by_objective:
             t1 = time.perf_counter()
             posed, sub_tiles = _choose_poses(model, alt, options, choice, index, result, lengths,
                                              closed, improver, seed, time_limit)
@@ -389,8 +424,16 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         tours.append(tour[0])
         region_costs.append(tour[1])
     cost = sum(region_costs, CostBreakdown())
+    out = Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params, tuple(unreachable),
+               tuple(search_log))
+    if params.pace is None:  # by the objective: how fast the tours are driven
+        step("drive pace")
+        t1 = time.perf_counter()
+        pace = choose_pace(out, params.objective)
+        timings["pace"] = time.perf_counter() - t1
+        log.info("drive pace for %s: %.2f of the planar limits", params.objective, pace)
+        out = replace(out, params=replace(params, pace=pace))
     timings["total"] = time.perf_counter() - t0
     log.info("plan: cost %.6g over %d region tour(s), %.2f s", cost.total, len(tours),
              timings["total"])
-    return Plan(ws, robot, tiling, tiles, tuple(tours), cost, timings, params,
-                tuple(unreachable))
+    return out
