@@ -305,8 +305,11 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         log.info("%d tile(s) unreachable without a collision", len(unreachable))
     timings["motion_graph"] = time.perf_counter() - t1
     chain = solvers.parse_chain(solver)
+    # time, energy and weighted:W on geodesic moves: pose choice by the objective's prices
+    # (on by default), tour searches at the neighbouring weights (dense regions)
+    by_objective = params.objective != "cost-weight" and travel == "geodesic"
     if pose_choice is None:  # by the objective: on for time, energy and weighted:W
-        pose_choice = (params.objective != "cost-weight" and travel == "geodesic"
+        pose_choice = (by_objective
                        and np.bincount(tiling.region).max(initial=0) <= DENSE_MAX_TILES)
         params = replace(params, pose_choice=bool(pose_choice))
     if pose_choice and (np.bincount(tiling.region).max(initial=0) > DENSE_MAX_TILES):
@@ -316,7 +319,6 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         improver = _polisher(chain)
         alt, owner, choice = alternatives(tiling)
         options = [np.flatnonzero(owner == t) for t in range(len(tiles))]
-        by_objective = params.objective != "cost-weight" and travel == "geodesic"
         if by_objective:  # configurations the move graph joins to the tile's own
             options = reachable_options(moves_graph, alt, options, choice)
     tours, region_costs = [], []
@@ -342,8 +344,7 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
         # the solver minimises the chosen objective; the plan is priced in all of them.
         # Under time, energy or weighted:W (dense, geodesic) the search also runs for the
         # neighbouring weights and the tour that drives best for the objective is kept
-        pooled = (params.objective != "cost-weight" and travel == "geodesic"
-                  and len(index) <= DENSE_MAX_TILES)
+        pooled = by_objective and len(index) <= DENSE_MAX_TILES
         searches = search_objectives(params.objective) if pooled else (params.objective,)
         cw_problem, best, values = problem, None, []
         timings["costs"] = timings.get("costs", 0.0) + time.perf_counter() - t1
