@@ -32,7 +32,7 @@ from trajectories.power import (
 )
 from trajectories.profile import BLENDED, ORIENTATION, TRANSFORMATION, TRANSLATION
 from trajectories.sample import Samples, check_rate
-from trajectories.trajectory import Trajectory
+from trajectories.trajectory import PieceTable, Trajectory
 
 # planar, heading, h1..h3 -> translation (0), transformation (1), orientation (2)
 _GROUP_CATEGORY = (0, 2, 1, 1, 1)
@@ -142,19 +142,8 @@ def _aggregate(
     for g in range(5):
         cat[_GROUP_CATEGORY[g]] += per_ph_group[:, g].sum()
     idle_ph = idle_W * phase_durations
-    kind_cat = {TRANSLATION: 0, TRANSFORMATION: 1, ORIENTATION: 2}
-    for i, kind in enumerate(kinds):
-        if idle_ph[i] == 0.0:
-            continue
-        if kind != BLENDED:
-            cat[kind_cat[kind]] += idle_ph[i]
-            continue
-        share = np.zeros(3)
-        for g in range(5):
-            share[_GROUP_CATEGORY[g]] += per_ph_group[i, g]
-        if share.sum() <= 0.0:
-            share = np.array([1.0, 0.0, 0.0])
-        cat += idle_ph[i] * share / share.sum()
+    where, amount = _idle_shares(kinds, idle_ph, per_ph_group)
+    np.add.at(cat, where, amount)  # in phase order, one after the other
     motion_ph = per_ph_group.sum(axis=1)
     seg_m = np.bincount(phase_segment, weights=motion_ph, minlength=n_segments)[:n_segments]
     seg_e = seg_m + np.bincount(phase_segment, weights=idle_ph, minlength=n_segments)[:n_segments]
@@ -179,6 +168,38 @@ def _aggregate(
     )
 
 
+# a phase's kind -> the category its idle energy goes to (a blended phase's: split)
+_KIND_CATEGORY = {TRANSLATION: 0, TRANSFORMATION: 1, ORIENTATION: 2, BLENDED: 3}
+
+
+def _idle_shares(
+    kinds: Sequence[str], idle_ph: np.ndarray, per_ph_group: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The idle energy of the phases as (category, amount) pairs in phase order: a
+    sequential phase's to its kind's category, a blended phase's split over the three in
+    proportion to their motion energy there (all to translation when that is zero)."""
+    code = np.array([_KIND_CATEGORY[k] for k in kinds], dtype=np.int64)
+    live = np.flatnonzero(idle_ph != 0.0)
+    code, idle = code[live], idle_ph[live]
+    blend = code == _KIND_CATEGORY[BLENDED]
+    # a blended phase's shares summed as a loop over the groups adds them (from zero)
+    pg = per_ph_group[live[blend]]
+    share = np.column_stack([0.0 + pg[:, 0], ((0.0 + pg[:, 2]) + pg[:, 3]) + pg[:, 4],
+                             0.0 + pg[:, 1]])
+    total = (share[:, 0] + share[:, 1]) + share[:, 2]
+    none = total <= 0.0
+    share[none] = (1.0, 0.0, 0.0)
+    total[none] = 1.0
+    # one pair per sequential phase, three (categories 0, 1, 2) per blended one
+    width = np.where(blend, 3, 1)
+    where = np.repeat(code, width)
+    amount = np.repeat(idle, width)
+    at = np.flatnonzero(np.repeat(blend, width))
+    where[at] = np.tile(np.arange(3), int(blend.sum()))
+    amount[at] = (idle[blend][:, None] * share / total[:, None]).ravel()
+    return where, amount
+
+
 def _coef_table(
     loads: Loads | Sequence[Loads], n_segments: int, model: PowerModel
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -186,30 +207,23 @@ def _coef_table(
     if n_segments == 0:
         return np.zeros((1, 5, N_FEATURES)), np.zeros((1, 5))
     seg_loads = per_segment_loads(loads, n_segments)
-    cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    rows, holds = [], []
-    for ld in seg_loads:
-        key = id(ld)
-        if key not in cache:
-            hold = np.array(
-                [
-                    model.servo_hold_W if g in SERVO_GROUPS and getattr(ld, f) else 0.0
-                    for g, f in enumerate(GROUP_NAMES)
-                ]
-            )
-            cache[key] = (ld.coefficients(model), hold)
-        rows.append(cache[key][0])
-        holds.append(cache[key][1])
-    return np.stack(rows), np.stack(holds)
+    distinct = {id(ld): ld for ld in seg_loads}  # the segments share a few Loads objects
+    slot = {key: i for i, key in enumerate(distinct)}
+    which = [slot[id(ld)] for ld in seg_loads]
+    rows = np.stack([ld.coefficients(model) for ld in distinct.values()])
+    holds = np.array([
+        [model.servo_hold_W if g in SERVO_GROUPS and getattr(ld, f) else 0.0
+         for g, f in enumerate(GROUP_NAMES)]
+        for ld in distinct.values()
+    ])
+    return rows[which], holds[which]
 
 
-def _moving_groups(phases) -> np.ndarray:
+def _moving_groups(table: PieceTable) -> np.ndarray:
     """(n_phases, 5) 1 for each group a phase moves (DoFs x, y -> planar, psi -> heading,
     h_i -> h_i)."""
-    out = np.zeros((len(phases), 5))
-    for i, p in enumerate(phases):
-        for d in p.pieces:
-            out[i, max(0, d - 1)] = 1.0
+    out = np.zeros((len(table.kinds), 5))
+    out[table.entry_phase, np.maximum(table.entry_dof - 1, 0)] = 1.0
     return out
 
 
@@ -239,22 +253,15 @@ def _sampled_integrals(traj: Trajectory, rate: float) -> np.ndarray:
     return integ
 
 
-def _exact_integrals(phases) -> np.ndarray:
+def _exact_integrals(table: PieceTable) -> np.ndarray:
     """(n_phases, 5, N_FEATURES) feature integrals piece by piece in closed form. The planar
     group moves along the phase's straight line: its rate is the path rate, x's and y's
     pieces (which share their instants) projected on the line's direction."""
-    integ = np.zeros((len(phases), 5, N_FEATURES))
-    pcs, ph_of, dof_of = [], [], []
-    for i, ph in enumerate(phases):
-        for dof, pc in ph.pieces.items():
-            pcs.append(pc)
-            ph_of.append(i)
-            dof_of.append(dof)
-    if not pcs:
-        return integ
-    ph_of, dof_of = np.array(ph_of), np.array(dof_of)
-    count = np.array([pc.shape[1] for pc in pcs])
-    big = np.concatenate(pcs, axis=1)
+    n_ph = len(table.kinds)
+    if not table.entry_phase.size:
+        return np.zeros((n_ph, 5, N_FEATURES))
+    ph_of, dof_of = table.entry_phase, table.entry_dof
+    count, big = table.entry_count, table.pieces
     first = np.concatenate(([0], np.cumsum(count)[:-1]))
     entry = np.repeat(np.arange(count.size), count)
     col = np.arange(big.shape[1])
@@ -263,14 +270,16 @@ def _exact_integrals(phases) -> np.ndarray:
     scale = np.ones(count.size)
     target = col.copy()
     if planar.any():
-        d = np.array([(phases[i].q_to - phases[i].q_from)[:2] for i in ph_of[planar]])
+        d = table.planar_delta[ph_of[planar]]
         scale[planar] = d[np.arange(d.shape[0]), dof_of[planar]] / np.hypot(d[:, 0], d[:, 1])
         lead = np.flatnonzero(planar)
         # y after x of the same phase folds onto x's columns
         fold = lead[1:][ph_of[lead[1:]] == ph_of[lead[:-1]]]
         host = np.zeros(count.size, dtype=np.int64)
         host[fold] = fold - 1
-        moved = np.isin(entry, fold)
+        folded = np.zeros(count.size, dtype=bool)
+        folded[fold] = True
+        moved = folded[entry]
         target[moved] = col[moved] - first[entry[moved]] + first[host[entry[moved]]]
     w = scale[entry]
     v = np.bincount(target, weights=w * big[2], minlength=col.size)
@@ -286,11 +295,11 @@ def _exact_integrals(phases) -> np.ndarray:
     h = big[0, idx + 1] - big[0, idx]
     feats = piece_features(v[idx], acc[idx], jerk[idx], h)
     group = np.where(dof_of <= Y, 0, dof_of - 1)[entry[idx]]
-    slot = ph_of[entry[idx]] * 5 + group
-    for f in range(4):
-        integ[:, :, f] = np.bincount(slot, weights=feats[:, f],
-                                     minlength=integ.shape[0] * 5).reshape(-1, 5)
-    return integ
+    # the four features of every (phase, group) summed piece by piece, in one pass
+    slot = (ph_of[entry[idx]] * 5 + group)[:, None] * N_FEATURES + np.arange(4)
+    integ = np.bincount(slot.ravel(), weights=feats[:, :4].ravel(),
+                        minlength=n_ph * 5 * N_FEATURES)
+    return integ.reshape(n_ph, 5, N_FEATURES)
 
 
 def _energy_trajectory(
@@ -298,21 +307,20 @@ def _energy_trajectory(
 ) -> EnergyReport:
     n_seg = len(traj.segments)
     coef, hold = _coef_table(loads, n_seg, model)
-    phases = traj.phases
-    ph_seg = np.array([p.segment for p in phases], dtype=np.int64)
-    durations = np.array([p.duration for p in phases])
+    table = traj._piece_table
+    durations = table.duration
     if rate is None:
-        integ = _exact_integrals(phases)
+        integ = _exact_integrals(table)
     else:
         integ = _sampled_integrals(traj, rate)
     # the time a group moves comes from the phases themselves: a sampled indicator would miss
     # half a sample period at each end
-    if len(phases):
-        integ[:, :, 4] = _moving_groups(phases) * durations[:, None]
+    if table.kinds:
+        integ[:, :, 4] = _moving_groups(table) * durations[:, None]
     return _aggregate(
-        tuple(p.kind for p in phases),
+        table.kinds,
         durations,
-        ph_seg,
+        table.segment,
         n_seg,
         integ,
         coef,

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import gc
+import itertools
 import logging
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
 from trajectories.batch import SEQ_ROWS, chain_phases, continuous_headings
-from trajectories.dofs import N_DOF, PSI, Limits, as_poses
+from trajectories.dofs import N_DOF, PSI, Limits, Y, as_poses
 from trajectories.errors import TrajectoryError
 from trajectories.ocp import realise_segment_ocp
 from trajectories.power import Loads, PowerModel, per_segment_loads
@@ -91,6 +94,47 @@ class Segment:
 
 
 @dataclass(frozen=True, eq=False)
+class PieceTable:
+    """A trajectory's phases and their DoF pieces as flat arrays, what the energy integration
+    reads (``Trajectory._piece_table``): per phase its ``segment``, ``duration``, ``kinds``
+    and ``planar_delta`` ((n, 2) ``q_to - q_from`` in x and y); per entry (each DoF a phase
+    moves, in phase order and by DoF within a phase) ``entry_phase``, ``entry_dof`` and
+    ``entry_count``, the columns of its ``(5, m)`` piece array; ``pieces`` (5, sum of the
+    counts) those arrays side by side."""
+
+    segment: np.ndarray
+    duration: np.ndarray
+    kinds: tuple[str, ...]
+    planar_delta: np.ndarray
+    entry_phase: np.ndarray
+    entry_dof: np.ndarray
+    entry_count: np.ndarray
+    pieces: np.ndarray
+
+    @classmethod
+    def of(cls, phases: Sequence[Phase]) -> PieceTable:
+        """The table of ``phases`` (any trajectory's; the batch planner fills its own)."""
+        entries = [(i, d, pc) for i, p in enumerate(phases) for d, pc in p.pieces.items()]
+        e_ph = np.array([e[0] for e in entries], dtype=np.int64)
+        e_dof = np.array([e[1] for e in entries], dtype=np.int64)
+        delta = np.zeros((len(phases), 2))
+        planar = np.unique(e_ph[e_dof <= Y])
+        if planar.size:
+            delta[planar] = [(phases[i].q_to - phases[i].q_from)[:2] for i in planar.tolist()]
+        return cls(
+            segment=np.array([p.segment for p in phases], dtype=np.int64),
+            duration=np.array([p.duration for p in phases], dtype=float),
+            kinds=tuple(p.kind for p in phases),
+            planar_delta=delta,
+            entry_phase=e_ph,
+            entry_dof=e_dof,
+            entry_count=np.array([e[2].shape[1] for e in entries], dtype=np.int64),
+            pieces=np.concatenate([e[2] for e in entries], axis=1) if entries
+            else np.zeros((5, 0)),
+        )
+
+
+@dataclass(frozen=True, eq=False)
 class Trajectory:
     """A timed chain of rest-to-rest segments starting at ``q0`` at t = 0."""
 
@@ -109,6 +153,11 @@ class Trajectory:
     @cached_property
     def phases(self) -> tuple[Phase, ...]:
         return tuple(p for s in self.segments for p in s.phases)
+
+    @cached_property
+    def _piece_table(self) -> PieceTable:
+        """Every phase's pieces as flat arrays (:class:`PieceTable`)."""
+        return PieceTable.of(self.phases)
 
     @cached_property
     def _tracks(self) -> tuple[Track, ...]:
@@ -227,8 +276,9 @@ def build_trajectory(
     runs = []
     if speed == 1.0 and method == "ruckig":
         runs = straight_runs(poses, pass_through)
+    table = None
     if batch and speed == 1.0 and method == "ruckig":
-        segments = _build_batch(poses, lim, mode, allowed, planner, runs)
+        segments, table = _build_batch(poses, lim, mode, allowed, planner, runs)
     else:
         run_phases = _run_translations(poses, runs, lim, planner)
         segments = _build_per_segment(
@@ -239,7 +289,10 @@ def build_trajectory(
     if poses.shape[0] > 1:
         log.debug("planned %d segments, %.3f s", n_seg, t)
     q0 = poses[0].copy()
-    return Trajectory(q0, tuple(segments), lim, speed, method, tuple(runs))
+    traj = Trajectory(q0, tuple(segments), lim, speed, method, tuple(runs))
+    if table is not None:  # what the cached property would compute from the phases
+        traj.__dict__["_piece_table"] = table
+    return traj
 
 
 def _fallback(mode: str, allowed: Sequence[bool], k: int) -> tuple[str, str | None]:
@@ -281,10 +334,14 @@ def _build_per_segment(
     return segments
 
 
-def _build_batch(poses, lim, mode, allowed, planner, runs) -> list[Segment]:
+def _build_batch(
+    poses, lim, mode, allowed, planner, runs
+) -> tuple[list[Segment], PieceTable | None]:
     """The same phases as :func:`_build_per_segment` at ``speed=1`` with ruckig, their
     profiles computed all at once (:mod:`trajectories.batch`); a phase ruckig would
-    synchronise in time is planned by ruckig."""
+    synchronise in time is planned by ruckig. Also the trajectory's :class:`PieceTable`,
+    straight from the batch's arrays (None where ruckig planned a phase: then it is read from
+    the phases when needed)."""
     n_seg = poses.shape[0] - 1
     goals = poses.copy()
     goals[:, PSI] = continuous_headings(poses[:, PSI])
@@ -296,42 +353,88 @@ def _build_batch(poses, lim, mode, allowed, planner, runs) -> list[Segment]:
     res = chain_phases(goals[:-1], goals[1:], lim5, blended, EPS_MOTION, passing)
     seg_of, kind_of = res["segment"].tolist(), res["kind"].tolist()
     durations = res["duration"].tolist()
-    q_from, q_to = res["q_from"], res["q_to"]
-    pieces: list[dict[int, np.ndarray]] = [{} for _ in seg_of]
-    ends = (res["n_pieces"][res["entry_phase"]] + 1).tolist()
-    for p, d, pc, m in zip(res["entry_phase"].tolist(), res["entry_dof"].tolist(),
-                           res["entry_pieces"], ends, strict=True):
-        pieces[p][d] = pc[:, :m]
+    counts = res["n_pieces"][res["entry_phase"]] + 1
+    replanned = np.flatnonzero(~res["exact"]).tolist()
     kinds = (*SEQUENTIAL_ORDER, BLENDED)
-    for p in np.flatnonzero(~res["exact"]).tolist():  # time-synchronised by ruckig
-        k = seg_of[p]
-        spec = phase_specs(goals[k], goals[k + 1], lim, used[k][0])[kind_of[p] % SEQ_ROWS]
-        durations[p], axis_pieces = planner.plan(spec, where=f"segment {k} ({spec.kind}): ")
-        pieces[p] = to_dof_pieces(spec, axis_pieces)
     names = [kinds[c] for c in kind_of]
-    starts = [0.0] * len(durations)
-    t = 0.0
-    for p, dur in enumerate(durations):  # running sums, as the per-segment path adds them
-        starts[p] = t
-        t += dur
-    flat = [
+    with _gc_paused():  # some 300,000 small objects for 20,000 segments, no cycles among them
+        pieces: list[dict[int, np.ndarray]] = [{} for _ in seg_of]
+        for p, d, pc, m in zip(res["entry_phase"].tolist(), res["entry_dof"].tolist(),
+                               res["entry_pieces"], counts.tolist(), strict=True):
+            pieces[p][d] = pc[:, :m]
+        for p in replanned:  # time-synchronised by ruckig
+            k = seg_of[p]
+            spec = phase_specs(goals[k], goals[k + 1], lim, used[k][0])[kind_of[p] % SEQ_ROWS]
+            durations[p], axis_pieces = planner.plan(spec, where=f"segment {k} ({spec.kind}): ")
+            pieces[p] = to_dof_pieces(spec, axis_pieces)
+        # running sums, as the per-segment path adds them: where each phase starts, then the end
+        starts = list(itertools.accumulate(durations, initial=0.0))
+        flat = _batch_phases(names, seg_of, starts, durations, res["q_from"], res["q_to"],
+                             pieces)
+        segments = _batch_segments(goals, used, mode, blended, starts, durations, flat)
+    table = None if replanned else _batch_table(res, counts, durations, names)
+    return segments, table
+
+
+def _batch_phases(names, seg_of, starts, durations, q_from, q_to, pieces) -> list[Phase]:
+    """The :class:`Phase` objects of :func:`_build_batch`, phase ``p`` starting at
+    ``starts[p]`` (``starts[-1]``: the end of the last phase); a batch phase's minimum duration
+    is its duration."""
+    return [
         _new(Phase, {"kind": kd, "segment": k, "t_start": ts, "duration": dur,
                      "min_duration": dur, "q_from": qf, "q_to": qt, "pieces": pc,
                      "method": "ruckig"})
-        for kd, k, ts, dur, qf, qt, pc in zip(names, seg_of, starts, durations, q_from, q_to,
-                                              pieces, strict=True)
+        for kd, k, ts, dur, qf, qt, pc in zip(names, seg_of, starts[:-1], durations, q_from,
+                                              q_to, pieces, strict=True)
     ]
+
+
+def _batch_segments(goals, used, mode, blended, starts, durations, flat) -> list[Segment]:
+    """The :class:`Segment` objects of :func:`_build_batch` over its phases ``flat``; phase
+    ``p`` starts at ``starts[p]`` (``starts[-1]``: the end of the last phase)."""
     bounds = np.concatenate(([0], np.cumsum(np.where(blended, 1, SEQ_ROWS)))).tolist()
-    ends = starts[1:] + [t]
-    segments: list[Segment] = []
-    for k, (lo, hi) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
-        used_k, reason = used[k]
-        segments.append(_new(Segment, {
-            "index": k, "q_start": goals[k].copy(), "q_goal": goals[k + 1], "mode": used_k,
+    q_start = goals[:-1].copy()
+    return [
+        _new(Segment, {
+            "index": k, "q_start": qs, "q_goal": qg, "mode": used_k,
             "requested_mode": mode, "fallback_reason": reason, "t_start": starts[lo],
-            "duration": ends[hi - 1] - starts[lo], "min_duration": sum(durations[lo:hi]),
-            "phases": tuple(flat[lo:hi])}))
-    return segments
+            "duration": starts[hi] - starts[lo], "min_duration": sum(durations[lo:hi]),
+            "phases": tuple(flat[lo:hi])})
+        for k, ((used_k, reason), qs, qg, lo, hi) in enumerate(zip(
+            used, q_start, goals[1:], bounds[:-1], bounds[1:], strict=True))
+    ]
+
+
+def _batch_table(res: dict, counts: np.ndarray, durations: list[float],
+                 names: list[str]) -> PieceTable:
+    """The :class:`PieceTable` of the phases :func:`_build_batch` makes from ``res``
+    (:func:`~trajectories.batch.chain_phases`): what :meth:`PieceTable.of` reads from them."""
+    e_pcs = res["entry_pieces"]
+    used_cols = np.arange(e_pcs.shape[2])[None, :] < counts[:, None]
+    return PieceTable(
+        segment=res["segment"],
+        duration=np.array(durations, dtype=float),
+        kinds=tuple(names),
+        planar_delta=res["q_to"][:, :2] - res["q_from"][:, :2],
+        entry_phase=res["entry_phase"],
+        entry_dof=res["entry_dof"],
+        entry_count=counts,
+        pieces=e_pcs.transpose(1, 0, 2)[:, used_cols],
+    )
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """The cyclic garbage collector off for a block that makes many objects and no cycles:
+    otherwise it runs every 700 new objects, scanning the young ones and now and then all of
+    them (a third of the batch build's time)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _new(cls, values: dict):
