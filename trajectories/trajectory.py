@@ -345,7 +345,10 @@ def _build_batch(
     n_seg = poses.shape[0] - 1
     goals = poses.copy()
     goals[:, PSI] = continuous_headings(poses[:, PSI])
-    used = [_fallback(mode, allowed, k) for k in range(n_seg)]
+    if mode == BLENDED:
+        used = [_fallback(mode, allowed, k) for k in range(n_seg)]
+    else:  # what _fallback gives every segment of a sequential trajectory
+        used = [(mode, None)] * n_seg
     blended = np.array([u == BLENDED for u, _ in used], dtype=bool)
     lim5 = np.array([lim.planar.as_tuple(), lim.heading.as_tuple(),
                      *(h.as_tuple() for h in lim.hinge)])
@@ -357,11 +360,13 @@ def _build_batch(
     replanned = np.flatnonzero(~res["exact"]).tolist()
     kinds = (*SEQUENTIAL_ORDER, BLENDED)
     names = [kinds[c] for c in kind_of]
+    table = _batch_table(res, counts, durations, names)
+    ends = np.cumsum(counts)
     with _gc_paused():  # some 300,000 small objects for 20,000 segments, no cycles among them
         pieces: list[dict[int, np.ndarray]] = [{} for _ in seg_of]
-        for p, d, pc, m in zip(res["entry_phase"].tolist(), res["entry_dof"].tolist(),
-                               res["entry_pieces"], counts.tolist(), strict=True):
-            pieces[p][d] = pc[:, :m]
+        for p, d, lo, hi in zip(res["entry_phase"].tolist(), res["entry_dof"].tolist(),
+                                (ends - counts).tolist(), ends.tolist(), strict=True):
+            pieces[p][d] = table.pieces[:, lo:hi]  # each entry's (5, m) pieces, a view
         for p in replanned:  # time-synchronised by ruckig
             k = seg_of[p]
             spec = phase_specs(goals[k], goals[k + 1], lim, used[k][0])[kind_of[p] % SEQ_ROWS]
@@ -372,21 +377,19 @@ def _build_batch(
         flat = _batch_phases(names, seg_of, starts, durations, res["q_from"], res["q_to"],
                              pieces)
         segments = _batch_segments(goals, used, mode, blended, starts, durations, flat)
-    table = None if replanned else _batch_table(res, counts, durations, names)
-    return segments, table
+    return segments, None if replanned else table
 
 
 def _batch_phases(names, seg_of, starts, durations, q_from, q_to, pieces) -> list[Phase]:
     """The :class:`Phase` objects of :func:`_build_batch`, phase ``p`` starting at
     ``starts[p]`` (``starts[-1]``: the end of the last phase); a batch phase's minimum duration
     is its duration."""
-    return [
-        _new(Phase, {"kind": kd, "segment": k, "t_start": ts, "duration": dur,
-                     "min_duration": dur, "q_from": qf, "q_to": qt, "pieces": pc,
-                     "method": "ruckig"})
+    return _instances(Phase, [
+        {"kind": kd, "segment": k, "t_start": ts, "duration": dur, "min_duration": dur,
+         "q_from": qf, "q_to": qt, "pieces": pc, "method": "ruckig"}
         for kd, k, ts, dur, qf, qt, pc in zip(names, seg_of, starts[:-1], durations, q_from,
                                               q_to, pieces, strict=True)
-    ]
+    ])
 
 
 def _batch_segments(goals, used, mode, blended, starts, durations, flat) -> list[Segment]:
@@ -394,15 +397,13 @@ def _batch_segments(goals, used, mode, blended, starts, durations, flat) -> list
     ``p`` starts at ``starts[p]`` (``starts[-1]``: the end of the last phase)."""
     bounds = np.concatenate(([0], np.cumsum(np.where(blended, 1, SEQ_ROWS)))).tolist()
     q_start = goals[:-1].copy()
-    return [
-        _new(Segment, {
-            "index": k, "q_start": qs, "q_goal": qg, "mode": used_k,
-            "requested_mode": mode, "fallback_reason": reason, "t_start": starts[lo],
-            "duration": starts[hi] - starts[lo], "min_duration": sum(durations[lo:hi]),
-            "phases": tuple(flat[lo:hi])})
+    return _instances(Segment, [
+        {"index": k, "q_start": qs, "q_goal": qg, "mode": used_k, "requested_mode": mode,
+         "fallback_reason": reason, "t_start": starts[lo], "duration": starts[hi] - starts[lo],
+         "min_duration": sum(durations[lo:hi]), "phases": tuple(flat[lo:hi])}
         for k, ((used_k, reason), qs, qg, lo, hi) in enumerate(zip(
             used, q_start, goals[1:], bounds[:-1], bounds[1:], strict=True))
-    ]
+    ])
 
 
 def _batch_table(res: dict, counts: np.ndarray, durations: list[float],
@@ -437,13 +438,17 @@ def _gc_paused() -> Iterator[None]:
             gc.enable()
 
 
-def _new(cls, values: dict):
-    """An instance of the frozen dataclass ``cls`` whose fields are ``values`` (every field,
-    by name), made without its ``__init__`` (which sets each field through
+def _instances(cls, values: list[dict]) -> list:
+    """Instances of the frozen dataclass ``cls``, one per dict of its field values (every
+    field, by name), made without its ``__init__`` (which sets each field through
     ``object.__setattr__``: twice as slow, and the batch path makes four per segment)."""
-    obj = object.__new__(cls)
-    object.__setattr__(obj, "__dict__", values)
-    return obj
+    new, put = object.__new__, object.__setattr__
+    out = []
+    for attrs in values:
+        obj = new(cls)
+        put(obj, "__dict__", attrs)
+        out.append(obj)
+    return out
 
 
 def _run_translations(
