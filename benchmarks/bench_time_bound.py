@@ -316,14 +316,14 @@ def tsp_bound(low: np.ndarray, time_limit: float) -> tuple[float, str]:
 
 
 def stop_bound(arc: np.ndarray, triples, saving: float, time_limit: float, hint
-               ) -> tuple[float, str]:
+               ) -> tuple[float, str, list[int]]:
     """Min over closed tours of ``sum arc - saving x (passes used)``, a pass (i, j, k) used
     only when the tour drives i -> j -> k (CP-SAT, 2 workers): the proven lower bound."""
     from ortools.sat.python import cp_model
 
     n = len(arc)
     if n < 2:
-        return 0.0, "single tile"
+        return 0.0, "single tile", list(range(n))
     md = cp_model.CpModel()
     x = {(i, j): md.NewBoolVar(f"x{i}_{j}") for i in range(n) for j in range(n) if i != j}
     md.AddCircuit([(i, j, v) for (i, j), v in x.items()])
@@ -351,7 +351,11 @@ def stop_bound(arc: np.ndarray, triples, saving: float, time_limit: float, hint
     code = sv.Solve(md)
     if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
         raise RuntimeError(f"CP-SAT found nothing ({sv.StatusName(code)})")
-    return sv.BestObjectiveBound() / SCALE, sv.StatusName(code).lower()
+    succ = {i: j for (i, j), v in x.items() if sv.BooleanValue(v)}
+    order = [0]
+    while len(order) < n:
+        order.append(succ[order[-1]])
+    return sv.BestObjectiveBound() / SCALE, sv.StatusName(code).lower(), order
 
 
 def finite(low: np.ndarray) -> np.ndarray:
@@ -386,7 +390,7 @@ def bounds(ws, robot, tiling, time_limit: float, radius: float, gtsp_limit: floa
         sub = stop[np.ix_(idx, idx)]
         hint = list(solvers.solve(solvers.Problem(np.maximum(sub, 0.0), closed=True),
                                   "nearest").order) if len(idx) > 1 else [0]
-        v1, s1 = stop_bound(sub, trip, loss, time_limit, hint)
+        v1, s1, tour = stop_bound(sub, trip, loss, time_limit, hint)
         pos = np.full(len(owner), -1)
         pos[cfgs] = np.arange(len(cfgs))
         v2, s2 = (gtsp_bound(cfg_stop[np.ix_(cfgs, cfgs)], owner[cfgs], pos[cfg_trip], loss,
