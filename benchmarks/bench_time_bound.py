@@ -3,27 +3,37 @@ time and cost-weight plans: is "time plan <= 0.80 x cost-weight plan" reachable 
 
 Per map (the tiling of ``bench_objectives.py``: ``ht.tile(ws, "auto", seed=0)``, unreachable
 tiles removed as the pipeline removes them), every tile may take any of its configurations
-(``planning.poses.alternatives``) and the tour any order. Two bounds, both solved per region:
+(``planning.poses.alternatives``) and the tour any order. Bounds, solved per region:
 
 - ``LB0`` (the plain bound): the exact TSP (``solvers`` "exact") of an optimistic matrix,
-  ``low[i, j]`` = the cheapest configuration pair of tiles i, j of: a pure translation at full
-  speed (``MovePricing.passing``), any other move 0.99 x its closed-form direct time
-  (``MovePricing.direct``; 1 % for the closed form vs the built trajectory, checked here).
-- ``LB1`` (with stops): every move priced as a rest-to-rest move (0.99 x ``direct``,
-  translations included), a move that no direct motion joins (searched) less ``2 c``, and a
-  saving of ``c`` (the overhead of a stop, ``rest_to_rest(L) - L / v`` at most) wherever the
+  ``low[i, j]`` = the cheapest configuration pair of tiles i, j of (x 0.99, the closed form vs
+  the built trajectory, checked here): a pure translation at full speed
+  (``MovePricing.passing``), any other move its closed-form direct time
+  (``MovePricing.direct``) less ``G`` (0.027 s), a searched move without the stop overhead of
+  its pure drives.
+- ``LB1`` (with stops): every move rest to rest (0.99 x ``direct``, translations included),
+  a searched move less ``S`` per place a straight run may join it to another move, and a
+  saving of ``S`` (0.903 s, the most two drives lose by being driven as one run) wherever the
   tour can pass a tile without stopping: a translation into it and, from the same pose, a
-  drive on along the same line to another tile's pose point. Solved exactly on a CP-SAT model
-  (the TSP plus one variable per such triple of tiles); its proven bound is used when the time
-  limit ends the search first.
+  drive on along the same line to another tile's pose point. CP-SAT on the TSP plus one
+  variable per such triple of tiles; its proven bound is used when the time limit ends it.
+- ``LB2`` (``--gtsp-limit S``): LB1 with one configuration per tile (a tile arrives and
+  leaves in the same one), CP-SAT on the configurations; only its proven bound counts, and
+  that stays weak (random_room:50: 63.8-77.5 s after 150-400 s), so it is off by default.
 
-Both hold for any plan of these tiles under the robot model of robot.toml, sequential mode
-with non-stop straight runs (the docstring of :func:`stop_prices` gives the argument). Then
-the cost-weight and time plans are driven and LB <= plan is asserted. ``--tilers`` adds the
-bounds of other tilings of the same maps (against the auto tiling's cost-weight plan).
+Searched moves up to ``--radius`` cells apart are planned as the pipeline plans them and
+priced as planned; farther ones by the direct closed form less what they could share. All
+hold for any plan of these tiles that the planner's moves make (direct where clear, else its
+bounded lattice search), under the robot model of robot.toml, sequential mode with non-stop
+straight runs (:func:`stop_prices` gives the argument). Then the cost-weight and time plans
+are driven, and LB <= plan and each plan's own tour priced as the bounds price a tour <=
+its driven time are asserted. ``--tilers`` adds the bounds of other tilings of the same maps
+(against the auto tiling's cost-weight plan). What it proves: where max LB > 0.80 x the
+cost-weight plan, no time plan of that tiling can meet the 0.80 target.
 
     nice -n 10 python benchmarks/bench_time_bound.py [--maps scenario1,...,random_room:100]
-        [--tilers cpsat,backtrack,coverage] [--time-limit S] [--out FILE.md]
+        [--tilers cpsat,backtrack,coverage] [--time-limit S] [--radius CELLS]
+        [--gtsp-limit S] [--out FILE.md]
 """
 
 from __future__ import annotations
@@ -520,8 +530,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="per region and bound [s]; the proven bound is used when it ends")
     ap.add_argument("--radius", type=float, default=4.0,
                     help="searched moves up to this many cells apart are planned")
-    ap.add_argument("--gtsp-limit", type=float, default=120.0,
-                    help="CP-SAT time limit of LB2 per region [s] (0: not run)")
+    ap.add_argument("--gtsp-limit", type=float, default=0.0,
+                    help="CP-SAT time limit of LB2 per region [s] (0: not run, the default)")
     ap.add_argument("--out", default=None)
     args = ap.parse_args(argv)
     robot = ht.load_robot()
