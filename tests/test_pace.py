@@ -133,3 +133,33 @@ def test_cli_refuses_a_bad_pace_in_one_line(tmp_path, pace):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.strip().splitlines()[-1].startswith("htetran-opt: error: --pace")
+
+
+def test_a_search_at_a_neighbouring_weight_without_a_tour_leaves_the_others(ws, robot,
+                                                                           monkeypatch):
+    import types
+
+    import solvers
+    from htetran_opt.planning import pipeline
+
+    calls = []
+
+    def solve(problem, *args, **kw):  # the pipeline's second tour search ends without a tour
+        calls.append(problem)
+        if len(calls) == 2:
+            raise solvers.SolverFailedError("solver 'x' ended without a tour: test")
+        return solvers.solve(problem, *args, **kw)
+
+    proxy = types.SimpleNamespace(**{k: getattr(solvers, k) for k in dir(solvers)
+                                     if not k.startswith("__")})
+    proxy.solve = solve
+    monkeypatch.setattr(pipeline, "solvers", proxy)
+    p = plan(ws, robot, PlanParams(objective="energy", solver="nearest+oropt", seed=0))
+    (rec,) = p.searches
+    assert rec["searches"] == ["energy", "weighted:0.25"]
+    assert rec["values"][1] is None and rec["kept"] == "energy"
+    assert sorted(p.order) == list(range(len(p.tiles)))
+    calls.clear()
+    calls.append(None)  # the objective's own search failing: no plan, the solver's error
+    with pytest.raises(solvers.SolverFailedError, match="without a tour"):
+        plan(ws, robot, PlanParams(objective="energy", solver="nearest+oropt", seed=1))

@@ -358,8 +358,17 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
                 problem_hook(problem)
             step(f"tour region {r} with {solver}" + (f" ({objective})" if pooled else ""))
             t1 = time.perf_counter()
-            result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
-                                   **solver_options)
+            try:
+                result = solvers.solve(problem, solver, seed=seed, time_limit=time_limit,
+                                       **solver_options)
+            except solvers.SolverFailedError as exc:
+                if k == 0:  # the objective's own search: the plan has no tour
+                    raise
+                # a search at a neighbouring weight without a tour: the others stand
+                log.warning("region %d: the search for %s ended without a tour (%s)", r,
+                            objective, exc)
+                values.append(None)
+                continue
             if objective != "cost-weight" and isinstance(problem, solvers.Problem):
                 # the matrix cannot price straight runs; the tour is re-ordered for them
                 result = refine_result(result, problem, tiles.take(index), robot, objective,
