@@ -18,8 +18,9 @@ README = Path(__file__).resolve().parent.parent / "README.md"
 
 
 def test_plan_by_name_is_the_pipeline_with_defaults(robot):
-    # the plan records the pose choice the objective resolved (None: off for cost-weight)
-    assert ht.plan("scenario2").params == replace(ht.PlanParams(), pose_choice=False)
+    # the plan records the pose choice and the drive pace the objective resolved (None: off
+    # and full pace for cost-weight)
+    assert ht.plan("scenario2").params == replace(ht.PlanParams(), pose_choice=False, pace=1.0)
     # the same plan as the pipeline's (deterministic choices: a wall-clock-limited default
     # solver could differ between two runs on a loaded machine)
     fixed = {"solver": "zigzag", "tiling": "backtrack"}
