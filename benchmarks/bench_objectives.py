@@ -56,24 +56,30 @@ def plans(maps: list[str], robot) -> list[str]:
     stays clear; elsewhere sequential): the ratios against the cost-weight plan (sequential)
     and the energy-time front over all of them."""
     lines = ["| map | tiles | objective | motion | time (s) | motion energy (J) | idle (J) | "
-             "cost weight (kg·m) | front |", "|---|---|---|---|---|---|---|---|---|"]
+             "cost weight (kg·m) | pace | kept search | planned in (s, CPU) | front |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     summary = []
     for spec in maps:
         ws = workspace(spec, robot)
         tiling = ht.tile(ws, "auto", seed=0)
         rows = []
         for obj in OBJECTIVES:
-            p = plan(ws, robot, ht.PlanParams(objective=obj, seed=0), tiling=tiling)
+            params = ht.PlanParams(objective=obj, seed=0)
+            wall, cpu, p = clock(lambda ws=ws, params=params, tiling=tiling: plan(
+                ws, robot, params, tiling=tiling))
+            kept = ", ".join(str(s["kept"]) for s in p.searches) or "-"
             for mode in ("sequential", "blended"):
                 tot = plan_motion(p, mode=mode).totals()
                 rows.append((obj, mode, tot.report.time_s, tot.motion_energy_J,
-                             tot.report.idle_J, float(p.cost.total)))
+                             tot.report.idle_J, float(p.cost.total), p.params.pace, kept,
+                             f"{wall:.1f}, {cpu:.1f}"))
                 print(f"  {spec} {obj} {mode}: {tot.report.time_s:.1f} s, "
                       f"{tot.motion_energy_J:.1f} J", file=sys.stderr, flush=True)
         nd = front([(r[2], r[3]) for r in rows])
-        for i, (obj, mode, t, e, idle, cw) in enumerate(rows):
+        for i, (obj, mode, t, e, idle, cw, pace, kept, took) in enumerate(rows):
             lines.append(f"| {spec} | {len(p.tiles)} | {obj} | {mode} | {t:.1f} | {e:.1f} | "
-                         f"{idle:.1f} | {cw:.2f} | {'yes' if i in nd else ''} |")
+                         f"{idle:.1f} | {cw:.2f} | {pace:g} | {kept} | {took} | "
+                         f"{'yes' if i in nd else ''} |")
         by = {(r[0], r[1]): r for r in rows}
         seq = "sequential"
         summary.append((spec, by["time", seq][2] / by["cost-weight", seq][2],
