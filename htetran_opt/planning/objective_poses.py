@@ -130,7 +130,8 @@ def _reprice(problem, pricer, order, objective, robot, pricing, sub, closed, imp
 
 class SharedPricer(MovePricer):
     """A :class:`MovePricer` whose planned moves are shared, by lattice node pair, with the
-    other pricers of one pose choice (the same two configurations plan the same move)."""
+    other pricers of one plan (its regions, searches and pose choices: the same two
+    configurations plan the same move)."""
 
     def __init__(self, graph, tiles, nodes: TileNodes, shared: dict):
         super().__init__(graph, tiles, nodes)
