@@ -8,6 +8,8 @@ limit. Together they keep one run within a few GB of memory (README, "Errors and
 
 from __future__ import annotations
 
+import math
+
 from htetran_opt.errors import HtetranError
 
 #: pixels of a ROS map image (4096 x 4096), checked from the header before decoding
@@ -51,6 +53,12 @@ def seed32(seed: int) -> int:
 MIN_SPEED = 0.01
 #: slowest drive pace (fraction of the planar limits) a plan may be given
 MIN_PACE = 0.05
+
+
+def is_pace(value) -> bool:
+    """A drive pace: a real number (not a bool) in [MIN_PACE, 1]."""
+    return (not isinstance(value, bool) and isinstance(value, int | float)
+            and math.isfinite(value) and MIN_PACE <= value <= 1)
 #: the longest time limit a solver or tiler accepts [s] (about 11.6 days); larger values
 #: overflow the back-ends' millisecond clocks
 MAX_TIME_LIMIT_S = 1e6

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from htetran_opt.errors import PlanFileError
-from htetran_opt.limits import MIN_PACE
+from htetran_opt.limits import MIN_PACE, is_pace
 from htetran_opt.model.lattice import MORPHOLOGIES
 from htetran_opt.model.robot import Robot
 from htetran_opt.motion.assemble import ENERGY_RATE_HZ, Motion, _check_mode, build_motion
@@ -148,8 +148,7 @@ def _check_blocks(doc: dict, q: np.ndarray, cell: float, origin, where: str) -> 
 def doc_pace(doc: dict, where: str = "plan.json") -> float:
     """The drive pace a plan document records (``pace``; 1 for files written before it)."""
     pace = doc.get("pace", 1.0)
-    if isinstance(pace, bool) or not isinstance(pace, int | float) or not (
-            math.isfinite(pace) and MIN_PACE <= pace <= 1):
+    if not is_pace(pace):
         raise PlanFileError(f"{where}: pace must be a number in [{MIN_PACE:g}, 1], got {pace!r}")
     return float(pace)
 

@@ -57,6 +57,7 @@ def choose_pace(plan, objective: str) -> float:
     best = float(coarse[int(np.argmin(vals))])  # argmin takes the first: the faster on ties
     lo, hi = max(best - 0.04, PACES[-1]), min(best + 0.04, 1.0)
     fine = np.round(np.arange(hi, lo - 1e-9, -FINE_STEP), 2)
+    fine = fine[fine != best]  # valued on the coarse grid already
     fine_vals = pace_values(plan, objective, fine)
     k = int(np.argmin(fine_vals))
     return float(fine[k]) if fine_vals[k] < vals.min() else best

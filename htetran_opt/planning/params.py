@@ -24,7 +24,7 @@ from typing import Any
 
 import solvers
 from htetran_opt.errors import HtetranError
-from htetran_opt.limits import MAX_TIME_LIMIT_S, MIN_PACE, MIN_SPEED
+from htetran_opt.limits import MAX_TIME_LIMIT_S, MIN_PACE, MIN_SPEED, is_pace
 from htetran_opt.model.morphology import PROFILES
 from htetran_opt.tiling import METHODS as TILING_METHODS
 from trajectories import FORMATS as EXPORT_FORMATS
@@ -174,8 +174,7 @@ class PlanParams:
         set_("speed", float(s))
         if self.pace is not None:
             p = self.pace
-            if isinstance(p, bool) or not isinstance(p, int | float) or not (
-                    math.isfinite(p) and MIN_PACE <= p <= 1):
+            if not is_pace(p):
                 raise ParamsError("pace", f"expected a number in [{MIN_PACE:g}, 1] or none, "
                                   f"got {p!r}")
             set_("pace", float(p))

@@ -385,7 +385,7 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
                 result = _reprice(problem, pricer, result, improver, closed, seed, time_limit)
             tour = _region_tour(ws, model, tiles, index, r, result, lengths, closed, pricer)
             timings["routing"] = timings.get("routing", 0.0) + time.perf_counter() - t1
-            posed_tiles = tiles
+            posed_tiles, after = tiles, None
             if pose_choice and by_objective and isinstance(problem, solvers.Problem):
                 t1 = time.perf_counter()
                 tour, posed_tiles, before, after = objective_poses(
@@ -398,8 +398,10 @@ def plan(ws: Workspace, robot: Robot, params: PlanParams | None = None, *,
                          before, after)
                 timings["poses"] = timings.get("poses", 0.0) + time.perf_counter() - t1
             if pooled:
-                value = driven_value(robot, posed_tiles, tour[0], closed, params.objective,
-                                     pricing)
+                # the pose choice drove its tour for this objective already
+                value = (after if after is not None and objective == params.objective
+                         else driven_value(robot, posed_tiles, tour[0], closed,
+                                           params.objective, pricing))
                 log.info("region %d: search for %s drives %.6g for %s", r, objective, value,
                          params.objective)
                 values.append(value)
