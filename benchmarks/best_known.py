@@ -81,6 +81,7 @@ def record(problem, cost: float, how: dict) -> float:
                           "recorded": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())})
     entry["best"] = min(r["cost"] for r in entry["runs"])
     FILE.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    _RECORDED.clear()  # a rewrite within the clock's resolution keeps mtime and size
     return entry["best"]
 
 

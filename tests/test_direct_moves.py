@@ -53,7 +53,7 @@ def test_direct_costs_direct_and_direct_known_agree(graph):
             continue
         known = graph.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i],
                                    int(cg[i]), og[i])
-        assert known is not None and known.cost == pytest.approx(cost[i], rel=1e-12)
+        assert known.cost == pytest.approx(cost[i], rel=1e-12)  # it raises rather than None
         assert one is not None and one.cost == pytest.approx(cost[i], rel=1e-12)
 
 

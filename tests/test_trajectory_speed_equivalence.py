@@ -83,7 +83,8 @@ def test_piece_table_read_from_phases_holds_every_piece():
     assert table.kinds == tuple(p.kind for p in traj.phases)
 
 
-@pytest.mark.parametrize("name", ["sequential", "runs", "blended"])
+# a blended build keeps no batch table (both sides would read the phases): not compared here
+@pytest.mark.parametrize("name", ["sequential", "runs"])
 @pytest.mark.parametrize("rate", [None, 50.0])
 def test_energy_same_from_batch_table_and_phases(name, rate):
     traj = _builds()[name]
