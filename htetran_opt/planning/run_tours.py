@@ -11,11 +11,20 @@ half way between stopping and passing; here a tour is valued as it is driven:
 
 (the prices of :class:`~htetran_opt.motion.pricing.MovePricing`, combined as the objective
 combines them), and the tour is improved on that value by best-improvement 2-opt and or-opt
-moves (segments of 1-3 tiles, either way round), all candidates of a step valued at once. The
-first tile stays first. Deterministic: no random choices.
+moves (segments of 1-3 tiles, either way round). The first tile stays first. Deterministic: no
+random choices.
+
+Every candidate of a step is valued at once, in two passes: first from the current tour's
+prefix sums (each candidate is at most four pieces of the current tour, some reversed, and
+only the runs at the pieces' ends change), which is exact up to rounding; then the few
+candidates within a rounding margin of the best are valued exactly (:meth:`RunValue.__call__`)
+and the best of them is taken -- the same candidate, to the last bit of its value, as valuing
+every candidate exactly.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 
@@ -28,6 +37,11 @@ MAX_TILES = 150
 MAX_STEPS = 200
 #: Directions closer than this (sine of the angle) count as one line, as in trajectories.runs.
 COLLINEAR_SIN = 1e-9
+#: Exact valuations work on at most this many tour moves at once (bounds their memory).
+CHUNK_MOVES = 1 << 20
+#: The prefix-sum values of a step are within this fraction of RunValue.scale of the exact
+#: ones (rounding is some 1e-13 of it); candidates within twice it of the best are re-valued.
+MARGIN = 1e-8
 
 
 class RunValue:
@@ -51,20 +65,56 @@ class RunValue:
             stop[straight] = combine(objective, pricing, t, e)
         self.stop = stop.reshape(n, n)
         self.straight = straight.reshape(n, n)
+        # per pair: the straight distance and the drive over it priced alone (a run's moves
+        # "priced apart"), element by element as a run's moves are
+        d = self.xy[dst] - self.xy[src]
+        self.dx, self.dy = d[:, 0].reshape(n, n), d[:, 1].reshape(n, n)
+        self.length = np.hypot(d[:, 0], d[:, 1]).reshape(n, n)
+        self.apart = self._one(self.length)
+        # the prefix-sum form prices every move apart (stop - apart) and every run as one
+        self.rest = self.stop - self.apart
+        longest = self._one(np.array([self.length.max(initial=0.0) * max(n, 1)]))[0]
+        #: the size of a tour's value terms, the unit of the rounding margin
+        self.scale = 1.0 + n * (np.abs(self.stop).max(initial=0.0)
+                                + np.abs(self.apart).max(initial=0.0)) + abs(longest)
+
+    def _one(self, length: np.ndarray) -> np.ndarray:
+        """The objective value of straight drives of ``length`` [m] as one profile."""
+        return combine(self.objective, self.pricing, *self.pricing.drive(length))
+
+    def _joins(self, a, b, c) -> np.ndarray:
+        """Whether the moves a -> b and b -> c are one straight run (elementwise)."""
+        s = self.straight[a, b] & self.straight[b, c]
+        return s & self._collinear(a * self.n + b, b * self.n + c)
+
+    def _collinear(self, ab, bc) -> np.ndarray:
+        """Whether the moves of flat pair indices ``ab`` then ``bc`` go one way along a line."""
+        dx, dy, length = self.dx.ravel(), self.dy.ravel(), self.length.ravel()
+        ux, uy, vx, vy = dx[ab], dy[ab], dx[bc], dy[bc]
+        cross = np.abs(ux * vy - uy * vx)
+        return (cross <= COLLINEAR_SIN * length[ab] * length[bc]) & (ux * vx + uy * vy > 0.0)
 
     def __call__(self, orders: np.ndarray) -> np.ndarray:
-        """Values (m,) of m tours ``orders`` (m, n)."""
-        o = np.atleast_2d(orders)
+        """Values (m,) of m tours ``orders`` (m, n), valued exactly tour by tour (in chunks of
+        at most CHUNK_MOVES moves; each tour's value does not depend on the chunking)."""
+        o = np.atleast_2d(np.asarray(orders, dtype=np.int64))
+        rows = max(1, CHUNK_MOVES // max(1, o.shape[1]))
+        if len(o) <= rows:
+            return self._exact(o)
+        return np.concatenate([self._exact(o[i:i + rows]) for i in range(0, len(o), rows)])
+
+    def _exact(self, o: np.ndarray) -> np.ndarray:
         a = o if self.closed else o[:, :-1]
         b = np.roll(o, -1, axis=1) if self.closed else o[:, 1:]
-        value = self.stop[a, b].sum(axis=1)
-        s = self.straight[a, b]
-        d = self.xy[b] - self.xy[a]
-        length = np.hypot(d[..., 0], d[..., 1])
-        u, v = d[:, :-1], d[:, 1:]
-        cross = np.abs(u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0])
-        joins = (s[:, :-1] & s[:, 1:] & (cross <= COLLINEAR_SIN * length[:, :-1] * length[:, 1:])
-                 & ((u * v).sum(axis=-1) > 0.0))
+        pair = a * self.n + b
+        value = self.stop.ravel()[pair].sum(axis=1)
+        s = self.straight.ravel()[pair]
+        both = s[:, :-1] & s[:, 1:]
+        if not both.any():
+            return value
+        # the joins of consecutive straight moves (collinear, same way), where both are
+        joins = np.zeros_like(both)
+        joins[both] = self._collinear(pair[:, :-1][both], pair[:, 1:][both])
         if not joins.any():
             return value
         # run labels: a move starts a new run unless it joins the one before
@@ -76,16 +126,216 @@ class RunValue:
         in_run[:, 1:] |= joins
         in_run[:, :-1] |= joins
         lab = label[in_run.ravel()]
-        run_len = np.bincount(lab, weights=length[in_run])
-        used = np.unique(lab)
-        t_apart, e_apart = self.pricing.drive(length[in_run])
-        apart = combine(self.objective, self.pricing, t_apart, e_apart)
-        apart_sum = np.bincount(lab, weights=apart)[used]
-        one = combine(self.objective, self.pricing, *self.pricing.drive(run_len[used]))
-        row = np.repeat(np.arange(m), k)[in_run.ravel()]
-        row_of_run = np.zeros(label[-1] + 1, dtype=np.int64)
-        row_of_run[lab] = row
-        return value - np.bincount(row_of_run[used], weights=apart_sum - one, minlength=m)
+        run_pair = pair[in_run]
+        run_len = np.bincount(lab, weights=self.length.ravel()[run_pair])
+        # lab ascends: the labels used are the first of each stretch of equal ones
+        first = np.ones(lab.size, dtype=bool)
+        first[1:] = lab[1:] != lab[:-1]
+        used = lab[first]
+        apart_sum = np.bincount(lab, weights=self.apart.ravel()[run_pair])[used]
+        one = self._one(run_len[used])
+        row_of_run = np.nonzero(in_run)[0][first]
+        return value - np.bincount(row_of_run, weights=apart_sum - one, minlength=m)
+
+    def best_neighbour(self, order: np.ndarray) -> tuple[int, np.ndarray, float]:
+        """The best 2-opt / or-opt neighbour of ``order``: its row in :func:`_candidates`
+        (the first of equal values), the tour and its exact value -- as the argmin of this
+        object over every candidate, without valuing every candidate exactly."""
+        order = np.asarray(order, dtype=np.int64)
+        pieces, rev = _pieces(order.size)
+        approx = self._approx(order, pieces, rev)
+        near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
+        rows = _assemble(order, pieces[near], rev[near])
+        exact = self(rows)
+        k = int(np.argmin(exact))
+        return int(near[k]), rows[k], float(exact[k])
+
+    def _approx(self, o: np.ndarray, pieces: np.ndarray, rev: np.ndarray) -> np.ndarray:
+        """The value of every candidate (``pieces`` of ``o``) from ``o``'s prefix sums: each
+        move priced apart (stop - apart) plus every run, single moves included, as one."""
+        n, m = o.size, len(pieces)
+        tab = self._piece_table(o)
+        where = _piece_index(n)  # (4, m) entries of the table
+        straight, length, rest = (x.ravel() for x in (self.straight, self.length, self.rest))
+        value = np.zeros(m)
+        closing_len, closing_who = [], []  # runs closed: their lengths and candidates
+        is_open = np.zeros(m, dtype=bool)
+        open_len = np.zeros(m)
+        la = lb = np.zeros(m, dtype=np.int64)  # the last move so far
+
+        def joined(present, b, c):
+            """Whether the open run goes on with the move lb -> b -> c (b is lb)."""
+            test = present & is_open
+            ab, bc = la[test] * n + b[test], b[test] * n + c[test]
+            both = straight[ab] & straight[bc]
+            both[both] = self._collinear(ab[both], bc[both])
+            test[test] = both
+            return test
+
+        def close(lengths, mask):
+            closing_len.append(lengths[mask])
+            closing_who.append(np.flatnonzero(mask))
+
+        last_tile = None
+        for k in range(4):
+            e = where[k]
+            has, first_tile = tab["has"][e], tab["first"][e]
+            if k > 0:  # the move from the previous piece to this one
+                pair = last_tile * n + first_tile
+                one_move = length[pair]
+                value[has] += rest[pair][has]
+                j = joined(has, last_tile, first_tile)
+                close(open_len, has & is_open & ~j)
+                open_len = np.where(has, np.where(j, open_len, 0.0) + one_move, open_len)
+                la, lb = np.where(has, last_tile, la), np.where(has, first_tile, lb)
+                is_open = is_open | has
+            last_tile = tab["last"][e] if k == 0 else np.where(has, tab["last"][e], last_tile)
+            inner = tab["inner"][e]
+            if not inner.any():
+                continue
+            value += tab["rest"][e]
+            whole = tab["whole"][e]
+            j = joined(inner, first_tile, tab["second"][e])
+            close(open_len, inner & is_open & ~j)
+            base = np.where(j, open_len, 0.0)
+            part = inner & ~whole
+            close(base + tab["first_len"][e], part)
+            value += tab["mid"][e]
+            open_len = np.where(inner, np.where(whole, base + tab["total"][e],
+                                                tab["last_len"][e]), open_len)
+            la = np.where(inner, tab["before_last"][e], la)
+            lb = np.where(inner, last_tile, lb)
+            is_open = is_open | inner
+        if self.closed:  # the move back to the first tile
+            pair = last_tile * n + o[0]
+            value += rest[pair]
+            j = joined(np.ones(m, dtype=bool), last_tile, np.full(m, o[0]))
+            close(open_len, is_open & ~j)
+            open_len = np.where(j, open_len, 0.0) + length[pair]
+            is_open = np.ones(m, dtype=bool)
+        close(open_len, is_open)
+        lengths = np.concatenate(closing_len)
+        who = np.concatenate(closing_who)
+        return value + np.bincount(who, weights=self._one(lengths), minlength=m)
+
+    def _piece_table(self, o: np.ndarray) -> dict:
+        """Per piece of ``o`` (driven forwards or backwards, first and last position): its
+        tiles and moves, the sum of its moves priced apart, its runs (the first and the last
+        maybe cut by the piece's ends) -- entries as :func:`_piece_index` numbers them, the
+        last one no piece."""
+        n = o.size
+        fa, fb = o[:-1], o[1:]
+        zero = np.zeros(1)
+        pl = np.concatenate([zero, np.cumsum(self.length[fa, fb])])
+        p, q = np.arange(n)[:, None], np.arange(n)[None, :]
+        pc, qc = np.broadcast_to(p, (n, n)), np.clip(q - 1, p, n - 2)  # moves pc .. qc
+        pc = np.minimum(pc, n - 2)
+        inner = q > p
+        total = pl[qc + 1] - pl[pc]
+        out = {k: [] for k in ("has", "inner", "whole", "first", "second", "before_last",
+                               "last", "rest", "total", "first_len", "mid", "last_len")}
+        for backwards in (False, True):
+            a, b = (fb, fa) if backwards else (fa, fb)
+            rest = np.concatenate([zero, np.cumsum(self.rest[a, b])])
+            j = (self._joins(o[2:], o[1:-1], o[:-2]) if backwards
+                 else self._joins(o[:-2], o[1:-1], o[2:]))
+            start = np.concatenate([[True], ~j])  # move x (o[x], o[x+1]) starts a run
+            rid = np.cumsum(start) - 1
+            st = np.flatnonzero(start)
+            en = np.concatenate([st[1:] - 1, [n - 2]])
+            pr = np.concatenate([zero, np.cumsum(self._one(pl[en + 1] - pl[st]))])
+            if backwards:  # driven from qc down to pc: runs rid[qc] down to rid[pc]
+                r1, r2 = rid[qc], rid[pc]
+                first_len = pl[qc + 1] - pl[np.maximum(st[r1], pc)]
+                last_len = pl[np.minimum(en[r2], qc) + 1] - pl[pc]
+                mid = pr[r1] - pr[np.minimum(r2 + 1, r1)]
+                tiles = (o[q], o[np.maximum(q - 1, 0)], o[np.minimum(p + 1, n - 1)], o[p])
+            else:
+                r1, r2 = rid[pc], rid[qc]
+                first_len = pl[np.minimum(en[r1], qc) + 1] - pl[pc]
+                last_len = pl[qc + 1] - pl[np.maximum(st[r2], pc)]
+                mid = pr[r2] - pr[np.minimum(r1 + 1, r2)]
+                tiles = (o[p], o[np.minimum(p + 1, n - 1)], o[np.maximum(q - 1, 0)], o[q])
+            fields = dict(has=q >= p, inner=inner, whole=r1 == r2, rest=rest[qc + 1] - rest[pc],
+                          total=total, first_len=first_len, mid=np.where(inner, mid, 0.0),
+                          last_len=last_len)
+            fields.update(zip(("first", "second", "before_last", "last"), tiles, strict=True))
+            for key, val in fields.items():
+                val = np.broadcast_to(val, (n, n))
+                if key in ("rest", "mid"):
+                    val = np.where(inner, val, 0.0)
+                out[key].append(val.ravel())
+        table = {}
+        for key, parts in out.items():
+            nothing = np.zeros(1, dtype=parts[0].dtype)
+            table[key] = np.concatenate([*parts, nothing])
+        return table
+
+
+@cache
+def _piece_index(n: int) -> np.ndarray:
+    """(4, m): the entry of each candidate's pieces in :meth:`RunValue._piece_table`."""
+    pieces, rev = _pieces(n)
+    p, q = pieces[..., 0], pieces[..., 1]
+    index = np.where(p <= q, (rev * n + np.minimum(p, n - 1)) * n + q, 2 * n * n)
+    index = np.ascontiguousarray(index.T)
+    index.setflags(write=False)
+    return index
+
+
+@cache
+def _pieces(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The candidates of a tour of n tiles, in the rows of :func:`_candidates`, as four pieces
+    of the tour each: ``pieces`` (m, 4, 2) first and last position (first > last: no piece;
+    empty pieces come last) and ``rev`` (m, 4) whether the piece is driven backwards."""
+    out, back = [], []
+    i, j = np.triu_indices(n, k=1)
+    keep = i >= 1
+    i, j = i[keep], j[keep]
+    none = np.full(i.size, n)
+    out.append(np.stack([np.stack([0 * i, i - 1], 1), np.stack([i, j], 1),
+                         np.stack([j + 1, none - 1], 1), np.stack([none, none - 1], 1)], 1))
+    back.append(np.tile([False, True, False, False], (i.size, 1)))
+    for s in (1, 2, 3):
+        for rev in (False, True):
+            if rev and s == 1:
+                continue
+            ii, kk = np.meshgrid(np.arange(1, n - s + 1), np.arange(n), indexing="ij")
+            ii, kk = ii.ravel(), kk.ravel()
+            fwd, bwd = kk >= ii + s, kk < ii - 1
+            ok = fwd | bwd
+            ii, kk, fwd = ii[ok], kk[ok], fwd[ok]
+            zero, end = 0 * ii, np.full(ii.size, n - 1)
+            seg = np.stack([ii, ii + s - 1], 1)
+            ahead = np.stack([np.stack([zero, ii - 1], 1), np.stack([ii + s, kk], 1), seg,
+                              np.stack([kk + 1, end], 1)], 1)
+            behind = np.stack([np.stack([zero, kk], 1), seg, np.stack([kk + 1, ii - 1], 1),
+                               np.stack([ii + s, end], 1)], 1)
+            out.append(np.where(fwd[:, None, None], ahead, behind))
+            flags = np.zeros((ii.size, 4), dtype=bool)
+            flags[:, 2] = rev & fwd
+            flags[:, 1] = rev & ~fwd
+            back.append(flags)
+    pieces, rev = np.concatenate(out), np.concatenate(back)
+    pieces.setflags(write=False)
+    rev.setflags(write=False)
+    return pieces, rev
+
+
+def _assemble(order: np.ndarray, pieces: np.ndarray, rev: np.ndarray) -> np.ndarray:
+    """The tours (rows) made of ``pieces`` of ``order``, as :func:`_pieces` describes them."""
+    n = order.size
+    pos = np.empty((len(pieces), n), dtype=np.int64)
+    x = np.arange(n)
+    at = np.zeros(len(pieces), dtype=np.int64)
+    for k in range(4):
+        p, q, r = pieces[:, k, 0, None], pieces[:, k, 1, None], rev[:, k, None]
+        size = np.maximum(q - p + 1, 0)
+        off = x - at[:, None]
+        inside = (off >= 0) & (off < size)
+        pos = np.where(inside, np.where(r, q - off, p + off), pos)
+        at = at + size[:, 0]
+    return order[pos]
 
 
 def _candidates(order: np.ndarray) -> np.ndarray:
@@ -128,12 +378,10 @@ def refine(order, cost: np.ndarray, sub, pricing, objective: str, closed: bool
     if order.size < 4 or order.size > MAX_TILES:
         return order.tolist(), start, best
     for _ in range(MAX_STEPS):
-        cand = _candidates(order)
-        vals = value(cand)
-        k = int(np.argmin(vals))
-        if vals[k] >= best - 1e-9 * max(1.0, abs(best)):
+        _, cand, val = value.best_neighbour(order)
+        if val >= best - 1e-9 * max(1.0, abs(best)):
             break
-        order, best = cand[k], float(vals[k])
+        order, best = cand, val
     return order.tolist(), start, best
 
 
