@@ -1,0 +1,159 @@
+"""The fast valuation of run_tours against plain loops: RunValue's exact values are the
+driven value computed move by move, the prefix-sum values of a step pick the same candidate
+as valuing every candidate exactly, and refine walks the same tours as a plain re-ordering
+that values each candidate with the loop."""
+
+import math
+
+import numpy as np
+import pytest
+
+import htetran_opt.planning.pipeline as pipeline
+from htetran_opt.instances import random_room
+from htetran_opt.motion.pricing import MovePricing
+from htetran_opt.planning.objectives import combine
+from htetran_opt.planning.params import PlanParams
+from htetran_opt.planning.run_tours import (
+    COLLINEAR_SIN,
+    MARGIN,
+    MAX_STEPS,
+    RunValue,
+    _assemble,
+    _candidates,
+    _pieces,
+    refine,
+)
+
+
+@pytest.fixture(scope="module", params=["time", "weighted:0.3"])
+def region(request, robot):
+    """The matrix, tiles and pricing of the first region of a small generated room."""
+    objective = request.param
+    ws = random_room(4, 22, robot.cell_size_m)
+    seen = []
+    params = PlanParams(objective=objective, solver="nearest+oropt", seed=0, pose_choice=False)
+    p = pipeline.plan(ws, robot, params, problem_hook=seen.append)
+    sub = p.tiles.take(np.flatnonzero(p.tiling.region == p.tours[0].region))
+    return seen[0].cost, sub, MovePricing.of(robot), objective
+
+
+def _one(pricing, objective, length):
+    t, e = pricing.drive(np.array([length]))
+    return float(combine(objective, pricing, t, e)[0])
+
+
+def reference_value(v: RunValue, order) -> float:
+    """The driven value of one tour, move by move: the stop prices, less per straight run
+    (consecutive straight moves one way along a line) its moves driven apart minus the run
+    driven as one profile."""
+    order = list(order)
+    moves = list(zip(order[:-1], order[1:], strict=True))
+    if v.closed:
+        moves.append((order[-1], order[0]))
+    total = sum(float(v.stop[a, b]) for a, b in moves)
+    runs, run = [], [moves[0]]
+    for (a, b), (_, c) in zip(moves[:-1], moves[1:], strict=True):
+        ux, uy = v.xy[b] - v.xy[a]
+        wx, wy = v.xy[c] - v.xy[b]
+        along = (abs(ux * wy - uy * wx) <= COLLINEAR_SIN * math.hypot(ux, uy) * math.hypot(wx, wy)
+                 and ux * wx + uy * wy > 0.0)
+        if v.straight[a, b] and v.straight[b, c] and along:
+            run.append((b, c))
+        else:
+            runs.append(run)
+            run = [(b, c)]
+    runs.append(run)
+    for run in runs:
+        if len(run) < 2:
+            continue
+        lengths = [math.hypot(*(v.xy[b] - v.xy[a])) for a, b in run]
+        apart = sum(_one(v.pricing, v.objective, d) for d in lengths)
+        total -= apart - _one(v.pricing, v.objective, sum(lengths))
+    return total
+
+
+def _tours(n, count, seed):
+    rng = np.random.default_rng(seed)
+    return np.array([[0, *rng.permutation(np.arange(1, n))] for _ in range(count)])
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_values_are_the_move_by_move_driven_value(region, closed):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, closed)
+    # random tours and a re-ordered one (straight runs in it)
+    good = refine(_tours(len(sub), 1, 3)[0], cost, sub, pricing, objective, closed)[0]
+    tours = np.vstack([_tours(len(sub), 12, 5), [good]])
+    got = v(tours)
+    want = [reference_value(v, t) for t in tours]
+    assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
+    nxt = np.roll(good, -1) if closed else good[1:]
+    stops = float(sum(v.stop[a, b] for a, b in zip(good, nxt, strict=False)))
+    assert want[-1] < stops - 1e-9  # the runs' savings are in the values
+    # tour by tour: the values do not depend on how many are valued at once
+    assert np.array_equal(np.array([v(t)[0] for t in tours]), got)
+
+
+def test_without_runs_the_value_is_the_sum_of_stop_prices(region):
+    cost, sub, pricing, objective = region
+    # a matrix pricing no move as the straight drive: no move can join a run
+    v = RunValue(np.asarray(cost) + 1.0, sub, pricing, objective, True)
+    assert not v.straight.any()
+    tours = _tours(len(sub), 6, 7)
+    want = [float(sum(v.stop[a, b] for a, b in zip(t, np.roll(t, -1), strict=True)))
+            for t in tours]
+    assert v(tours) == pytest.approx(want, rel=1e-12)
+    assert [reference_value(v, t) for t in tours] == pytest.approx(want, rel=1e-12)
+    for t in tours[:2]:
+        cand = _candidates(t)
+        exact = v(cand)
+        k, row, val = v.best_neighbour(t)
+        assert k == int(np.argmin(exact)) and val == exact[k] and np.array_equal(row, cand[k])
+
+
+def test_pieces_make_the_candidates():
+    for n in (4, 5, 9):
+        order = np.arange(n) * 3 + 1
+        pieces, rev = _pieces(n)
+        assert np.array_equal(_assemble(order, pieces, rev), _candidates(order))
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_best_neighbour_is_the_argmin_of_the_exact_values(region, closed):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, closed)
+    pieces, rev = _pieces(len(sub))
+    for t in _tours(len(sub), 8, 11):
+        cand = _candidates(t)
+        exact = v(cand)
+        assert np.abs(v._approx(t, pieces, rev) - exact).max() <= MARGIN * v.scale
+        k, row, val = v.best_neighbour(t)
+        assert k == int(np.argmin(exact))
+        assert val == exact[k] and np.array_equal(row, cand[k])
+
+
+def _reference_refine(v: RunValue, order) -> list[int]:
+    """Best-improvement re-ordering, each candidate valued by the loop; equal values within
+    rounding count as equal and the first is taken (as argmin takes the first)."""
+    order = np.asarray(order)
+    best = reference_value(v, order)
+    for _ in range(MAX_STEPS):
+        cand = _candidates(order)
+        vals = np.array([reference_value(v, c) for c in cand])
+        low = vals.min()
+        k = int(np.flatnonzero(vals <= low + 1e-12 * v.scale)[0])
+        if vals[k] >= best - 1e-9 * max(1.0, abs(best)):
+            break
+        order, best = cand[k], vals[k]
+    return order.tolist()
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_refine_walks_the_reference_tours(region, closed):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, closed)
+    start = _tours(len(sub), 1, 3)[0]
+    order, before, after = refine(start, cost, sub, pricing, objective, closed)
+    assert after < before  # the start is improved: the comparison is not of two no-ops
+    assert order == _reference_refine(v, start)
+    assert after == pytest.approx(reference_value(v, order), rel=1e-12)
