@@ -51,3 +51,69 @@ def test_final_reserve_is_two_percent_at_most_one_second():
     assert auto.final_reserve(50.0) == pytest.approx(1.0)
     assert auto.final_reserve(900.0) == 1.0
     assert lkh_parts.final_reserve is auto.final_reserve  # one rule for both solvers
+
+
+# --- the TIME_LIMIT status paths (LKH replaced by a stand-in: no elkai needed) ------------
+
+def _fake_lkh(status, calls):
+    """A stand-in for ``solvers.lkh.lkh`` that returns each part's path as it is."""
+    from solvers.result import Outcome
+
+    def fake(problem, *, time_limit=None, **kwargs):
+        calls.append(time_limit)
+        return Outcome(tuple(range(problem.n)), status, message="stand-in")
+
+    return fake
+
+
+def _decompose(monkeypatch, status, **kwargs):
+    from solvers.result import Status
+
+    sp, _, _ = _sparse(n=30, seed=2)
+    calls = []
+    monkeypatch.setattr(lkh_parts, "lkh", _fake_lkh(status, calls))
+    init = tuple(int(v) for v in np.random.default_rng(4).permutation(30))
+    out = lkh_parts.lkh_sparse(sp, init=init, rng=np.random.default_rng(0), part_size=10,
+                               **kwargs)
+    assert sorted(out.order) == list(range(30))
+    assert out.status in (Status.FEASIBLE, Status.TIME_LIMIT)
+    return out, init, calls
+
+
+def test_parts_left_out_for_time_give_time_limit_and_the_initial_order(monkeypatch):
+    from solvers.result import Status
+
+    out, init, calls = _decompose(monkeypatch, Status.FEASIBLE, time_limit=1e-3,
+                                  polish=False)
+    assert calls == []  # no part had time for LKH
+    assert out.status is Status.TIME_LIMIT
+    assert out.order == init  # every part kept its initial path
+    assert "0 improved, 3 skipped for time" in out.message
+    assert out.message.count("skipped (") == 3
+
+
+def test_a_part_stopped_by_its_time_limit_gives_time_limit(monkeypatch):
+    from solvers.result import Status
+
+    done, init, calls = _decompose(monkeypatch, Status.FEASIBLE, polish=False)
+    assert done.status is Status.FEASIBLE and len(calls) == 3 and done.order == init
+    out, _, calls = _decompose(monkeypatch, Status.TIME_LIMIT, polish=False)
+    assert len(calls) == 3 and out.status is Status.TIME_LIMIT
+    assert out.order == init and "0 skipped for time" in out.message
+
+
+def test_a_polish_stopped_by_its_time_limit_gives_time_limit(monkeypatch):
+    import solvers.ils
+    from solvers.result import Outcome, Status
+
+    limits = []
+
+    def polish(problem, *, init, time_limit, rng):
+        limits.append(time_limit)
+        return Outcome(tuple(init), Status.TIME_LIMIT, message="kicks left")
+
+    monkeypatch.setattr(solvers.ils, "ils_sparse", polish)
+    out, init, calls = _decompose(monkeypatch, Status.FEASIBLE, time_limit=60.0)
+    assert len(calls) == 3 and len(limits) == 1 and 0 < limits[0] < 60.0
+    assert out.status is Status.TIME_LIMIT and out.order == init
+    assert "polish by sparse ils" in out.message and "kicks left" in out.message
