@@ -4,6 +4,7 @@ as valuing every candidate exactly, and refine walks the same tours as a plain r
 that values each candidate with the loop."""
 
 import math
+from functools import cache
 
 import numpy as np
 import pytest
@@ -37,7 +38,9 @@ def region(request, robot):
     return seen[0].cost, sub, MovePricing.of(robot), objective
 
 
+@cache
 def _one(pricing, objective, length):
+    """One straight drive of ``length`` as the objective values it (one profile)."""
     t, e = pricing.drive(np.array([length]))
     return float(combine(objective, pricing, t, e)[0])
 
