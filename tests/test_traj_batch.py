@@ -120,3 +120,20 @@ def test_plan_phases_matches_ruckig_and_flags_time_synchronised():
         assert same == bool(got["exact"][i]), i
         flagged += not got["exact"][i]
     assert flagged > 0
+
+
+@pytest.mark.parametrize("batch", [True, False])
+def test_one_fallback_rule_for_both_paths(batch):
+    wp = _plan(12, seed=7)
+    allowed = [k % 3 != 1 for k in range(12)]
+    blended = build_trajectory(wp, mode="blended", blend_allowed=allowed, batch=batch)
+    for k, s in enumerate(blended.segments):
+        assert s.requested_mode == "blended"
+        if allowed[k]:
+            assert (s.mode, s.fallback_reason) == ("blended", None)
+        else:
+            assert s.mode == "sequential" and s.fallback_reason.startswith(
+                f"blend_allowed[{k}] is False")
+    seq = build_trajectory(wp, mode="sequential", blend_allowed=allowed, batch=batch)
+    assert all((s.mode, s.requested_mode, s.fallback_reason) == ("sequential", "sequential",
+                                                                 None) for s in seq.segments)

@@ -295,12 +295,21 @@ def build_trajectory(
     return traj
 
 
-def _fallback(mode: str, allowed: Sequence[bool], k: int) -> tuple[str, str | None]:
-    if mode == BLENDED and not bool(allowed[k]):
+def _segment_modes(mode: str, allowed: Sequence[bool]) -> list[tuple[str, str | None]]:
+    """The mode each segment is planned in and why it is not the requested one (else None),
+    for both build paths: a blended request falls back to sequential where ``allowed[k]`` is
+    False; a sequential one never falls back (one ``(mode, None)`` for all its segments)."""
+    if mode != BLENDED:
+        return [(mode, None)] * len(allowed)
+    out: list[tuple[str, str | None]] = []
+    for k, ok in enumerate(allowed):
+        if bool(ok):
+            out.append((mode, None))
+            continue
         reason = f"blend_allowed[{k}] is False (caller: blending not allowed)"
         log.debug("segment %d: %s; planned sequentially", k, reason)
-        return SEQUENTIAL, reason
-    return mode, None
+        out.append((SEQUENTIAL, reason))
+    return out
 
 
 def _build_per_segment(
@@ -310,9 +319,10 @@ def _build_per_segment(
     segments: list[Segment] = []
     t = 0.0
     q = poses[0].copy()
+    modes = _segment_modes(mode, allowed)
     for k in range(poses.shape[0] - 1):
         goal = continuous_goal(q, poses[k + 1])
-        used, reason = _fallback(mode, allowed, k)
+        used, reason = modes[k]
         specs = phase_specs(q, goal, lim, used)
         if method == "ocp" and speed < 1.0:
             realised = realise_segment_ocp(specs, planner, seg_loads[k], model, speed, ocp_nodes, k)
@@ -342,13 +352,9 @@ def _build_batch(
     synchronise in time is planned by ruckig. Also the trajectory's :class:`PieceTable`,
     straight from the batch's arrays (None where ruckig planned a phase: then it is read from
     the phases when needed)."""
-    n_seg = poses.shape[0] - 1
     goals = poses.copy()
     goals[:, PSI] = continuous_headings(poses[:, PSI])
-    if mode == BLENDED:
-        used = [_fallback(mode, allowed, k) for k in range(n_seg)]
-    else:  # what _fallback gives every segment of a sequential trajectory
-        used = [(mode, None)] * n_seg
+    used = _segment_modes(mode, allowed)
     blended = np.array([u == BLENDED for u, _ in used], dtype=bool)
     lim5 = np.array([lim.planar.as_tuple(), lim.heading.as_tuple(),
                      *(h.as_tuple() for h in lim.hinge)])
