@@ -160,3 +160,10 @@ def test_refine_walks_the_reference_tours(region, closed):
     assert after < before  # the start is improved: the comparison is not of two no-ops
     assert order == _reference_refine(v, start)
     assert after == pytest.approx(reference_value(v, order), rel=1e-12)
+
+
+def test_best_neighbour_refuses_a_tour_of_other_tiles(region):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, True)
+    with pytest.raises(ValueError, match="one tour of all"):
+        v.best_neighbour(np.arange(len(sub) - 1))

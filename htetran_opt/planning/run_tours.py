@@ -24,7 +24,7 @@ every candidate exactly.
 
 from __future__ import annotations
 
-from functools import cache
+from functools import lru_cache
 
 import numpy as np
 
@@ -40,7 +40,8 @@ COLLINEAR_SIN = 1e-9
 #: Exact valuations work on at most this many tour moves at once (bounds their memory).
 CHUNK_MOVES = 1 << 20
 #: The prefix-sum values of a step are within this fraction of RunValue.scale of the exact
-#: ones (rounding is some 1e-13 of it); candidates within twice it of the best are re-valued.
+#: ones (their rounding is some 1e-16 of it, as measured); candidates within twice it of the
+#: best are valued exactly.
 MARGIN = 1e-8
 
 
@@ -142,6 +143,9 @@ class RunValue:
         (the first of equal values), the tour and its exact value -- as the argmin of this
         object over every candidate, without valuing every candidate exactly."""
         order = np.asarray(order, dtype=np.int64)
+        if order.ndim != 1 or order.size != self.n or order.size < 4:
+            raise ValueError(f"best_neighbour needs one tour of all {self.n} tiles (at least 4),"
+                             f" got shape {order.shape}")
         pieces, rev = _pieces(order.size)
         approx = self._approx(order, pieces, rev)
         near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
@@ -272,7 +276,7 @@ class RunValue:
         return table
 
 
-@cache
+@lru_cache(maxsize=4)
 def _piece_index(n: int) -> np.ndarray:
     """(4, m): the entry of each candidate's pieces in :meth:`RunValue._piece_table`."""
     pieces, rev = _pieces(n)
@@ -283,7 +287,7 @@ def _piece_index(n: int) -> np.ndarray:
     return index
 
 
-@cache
+@lru_cache(maxsize=4)
 def _pieces(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The candidates of a tour of n tiles, in the rows of :func:`_candidates`, as four pieces
     of the tour each: ``pieces`` (m, 4, 2) first and last position (first > last: no piece;
