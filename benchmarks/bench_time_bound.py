@@ -16,12 +16,16 @@ tiles removed as the pipeline removes them), every tile may take any of its conf
   saving of ``S`` (0.903 s, the most two drives lose by being driven as one run) wherever the
   tour can pass a tile without stopping: a translation into it and, from the same pose, a
   drive on along the same line to another tile's pose point. CP-SAT on the TSP plus one
-  variable per such triple of tiles; its proven bound is used when the time limit ends it.
+  variable per such triple of tiles; its proven bound is used when the time limit ends it,
+  with or without a tour found (status ``unknown``).
 - ``LB2`` (``--gtsp-limit S``): LB1 with one configuration per tile (a tile arrives and
-  leaves in the same one), CP-SAT on the configurations; only its proven bound counts, and
-  that stays weak (random_room:50: 63.8-77.5 s after 150-400 s), so it is off by default.
+  leaves in the same one), CP-SAT on the configurations (the same model, :func:`pass_model`);
+  only its proven bound counts, and that stays weak (random_room:50: 63.8-77.5 s after
+  150-400 s), so it is off by default.
 
-Searched moves up to ``--radius`` cells apart are planned as the pipeline plans them and
+Where the exact solver of LB0 ends without a tour, that region's LB0 is 0 (a bound of any
+tour) and its note says why; the benchmark goes on. Searched moves between two tiles up to
+``--radius`` cells apart are planned as the pipeline plans them and
 priced as planned; farther ones by the direct closed form less what they could share. All
 hold for any plan of these tiles that the planner's moves make (direct where clear, else its
 bounded lattice search), under the robot model of robot.toml, sequential mode with non-stop
@@ -118,14 +122,14 @@ def check_shape_paths(pricing: MovePricing, robot) -> None:
 
 def reachable(ws, robot, tiling):
     """The tiling without the tiles no safe motion joins (as ``plan`` removes them), its
-    configurations and the move graph."""
+    configurations, their graph nodes (``TileNodes``, computed once) and the move graph."""
     model = ht.EnergyModel.build(robot, "paper")
     graph = MoveGraph(ws, robot, model)
     reduced, _ = split_unreachable(tiling, graph)
     alt, owner, _ = alternatives(reduced)
-    legal = TileNodes.of(graph, alt).node >= 0  # a configuration the body fits in
-    keep = np.flatnonzero(legal)
-    return reduced, alt.take(keep), owner[keep], graph
+    nodes = TileNodes.of(graph, alt)
+    keep = np.flatnonzero(nodes.node >= 0)  # a configuration the body fits in
+    return reduced, alt.take(keep), owner[keep], nodes.take(keep), graph
 
 
 def config_pairs(alt, pricing: MovePricing):
@@ -140,10 +144,9 @@ def config_pairs(alt, pricing: MovePricing):
     return t.reshape(m, m), trans.reshape(m, m), dist.reshape(m, m)
 
 
-def searched(graph, alt) -> np.ndarray:
+def searched(graph, nodes: TileNodes) -> np.ndarray:
     """(m, m) True where no direct motion joins two configurations (the planner searches)."""
-    nodes = TileNodes.of(graph, alt)
-    m = len(alt)
+    m = len(nodes.config)
     out = np.empty((m, m), dtype=bool)
     for i in range(m):
         dst = np.arange(m)
@@ -175,19 +178,21 @@ def searched_units(mv, graph, pricing) -> tuple[float, float, int]:
     return float(t.sum()), own, joins
 
 
-def plan_searched(graph, alt, search, dist, radius_m: float, pricing):
+def plan_searched(graph, alt, owner, nodes: TileNodes, search, dist, radius_m: float,
+                  pricing):
     """(m, m) closed-form time, pure-drive overhead and joins (:func:`searched_units`) of the
-    searched moves between configurations at most ``radius_m`` apart, planned as the pipeline
-    plans them (``MovePricer.plan``: the bounded lattice search); inf where that search finds
-    nothing (no plan can make the move), NaN where not planned (farther apart)."""
+    searched moves between configurations of two different tiles at most ``radius_m`` apart,
+    planned as the pipeline plans them (``MovePricer.plan``: the bounded lattice search); inf
+    where that search finds nothing (no plan can make the move), NaN where not planned
+    (farther apart, or two configurations of one tile: no tour makes that move, and
+    :func:`tile_min` and the LB2 model never price it)."""
     from htetran_opt.planning.move_costs import MovePricer
 
-    pricer = MovePricer(graph, alt, TileNodes.of(graph, alt))
+    pricer = MovePricer(graph, alt, nodes)
     shape = search.shape
     t, own, joins = np.full(shape, np.nan), np.zeros(shape), np.zeros(shape, dtype=np.int64)
-    for i, j in np.argwhere(search & (dist <= radius_m)):
-        if i == j:
-            continue
+    other_tile = owner[:, None] != owner[None, :]
+    for i, j in np.argwhere(search & (dist <= radius_m) & other_tile):
         try:
             mv = pricer.plan(int(i), int(j), direct=False)
         except HtetranError:
@@ -272,26 +277,24 @@ def passes(alt, owner, trans, configs) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros((0, 3), dtype=np.int64)
 
 
-def gtsp_bound(price: np.ndarray, owner: np.ndarray, triples: np.ndarray, saving: float,
-               time_limit: float) -> tuple[float, str]:
-    """LB2: like :func:`stop_bound` on the configurations themselves, each tile visited in
-    exactly ONE of its configurations (it arrives and leaves in the same one): a circuit
-    through one configuration per tile (the others skipped), CP-SAT's proven bound."""
+def pass_model(price: dict, triples, saving: float, skips: int = 0, groups=()):
+    """The CP-SAT model of LB1 and LB2: a circuit over the arcs of ``price`` ((a, b) -> [s]),
+    nodes ``0..skips-1`` each with a skip literal (a self-loop: the circuit may leave it out)
+    and exactly one node of each of ``groups`` kept; a pass literal per triple (a, b, c) whose
+    two arcs exist, used only when the circuit drives a -> b -> c (at most one pass per arc
+    in and per arc out); minimise ``sum price - saving x (passes used)``. Prices are rounded
+    down and the saving up (``SCALE``), so the integer optimum, and any bound on it, stays a
+    bound of the real one. Returns the model and the arc literals."""
     from ortools.sat.python import cp_model
 
-    tiles = np.unique(owner)
-    if len(tiles) < 2:
-        return 0.0, "single tile"
-    m = len(owner)
     md = cp_model.CpModel()
-    skip = [md.NewBoolVar(f"s{a}") for a in range(m)]
-    x = {(a, b): md.NewBoolVar(f"x{a}_{b}") for a in range(m) for b in range(m)
-         if owner[a] != owner[b] and price[a, b] < IMPOSSIBLE_S}
-    md.AddCircuit([(a, a, skip[a]) for a in range(m)] + [(a, b, v) for (a, b), v in x.items()])
-    for t in tiles:
-        md.AddExactlyOne([skip[a].Not() for a in np.flatnonzero(owner == t)])
+    skip = [md.NewBoolVar(f"s{a}") for a in range(skips)]
+    x = {(a, b): md.NewBoolVar(f"x{a}_{b}") for a, b in price}
+    md.AddCircuit([(a, a, s) for a, s in enumerate(skip)] + [(a, b, v) for (a, b), v in x.items()])
+    for g in groups:
+        md.AddExactlyOne([skip[a].Not() for a in g])
     y = {}
-    for a, b, c in triples.tolist():
+    for a, b, c in triples:
         if (a, b) in x and (b, c) in x:
             y[a, b, c] = md.NewBoolVar(f"y{a}_{b}_{c}")
     into, out = {}, {}
@@ -303,55 +306,16 @@ def gtsp_bound(price: np.ndarray, owner: np.ndarray, triples: np.ndarray, saving
     sav = int(np.ceil(saving * SCALE))
     md.Minimize(sum(int(np.floor(price[k] * SCALE)) * v for k, v in x.items())
                 - sav * sum(y.values()))
-    sv = cp_model.CpSolver()
-    sv.parameters.num_workers = 2
-    sv.parameters.max_time_in_seconds = time_limit
-    sv.parameters.random_seed = 0
-    sv.parameters.ignore_subsolvers.append("default_lp")
-    sv.parameters.extra_subsolvers.append("max_lp")
-    code = sv.Solve(md)
-    if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE, cp_model.UNKNOWN):
-        raise RuntimeError(f"CP-SAT: {sv.StatusName(code)}")
-    return sv.BestObjectiveBound() / SCALE, sv.StatusName(code).lower()
+    return md, x
 
 
-def tsp_bound(low: np.ndarray, time_limit: float) -> tuple[float, str]:
-    """The exact closed TSP of ``low``: its proven lower bound and status."""
-    n = len(low)
-    if n < 2:
-        return 0.0, "single tile"
-    res = solvers.solve(solvers.Problem(low, closed=True), "exact", seed=0,
-                        time_limit=time_limit)
-    return float(res.lower_bound), res.status.value
-
-
-def stop_bound(arc: np.ndarray, triples, saving: float, time_limit: float, hint
-               ) -> tuple[float, str, list[int]]:
-    """Min over closed tours of ``sum arc - saving x (passes used)``, a pass (i, j, k) used
-    only when the tour drives i -> j -> k (CP-SAT, 2 workers): the proven lower bound."""
+def proven_bound(md, time_limit: float) -> tuple[float, str]:
+    """CP-SAT on a :func:`pass_model` (2 workers, seed 0, subtour cuts as ``solvers.exact``):
+    its proven lower bound and status. Stopped by the time limit, found tour or not
+    (``UNKNOWN``), the bound it has proven still holds; it is taken at 0 when below (no tour
+    takes a negative time)."""
     from ortools.sat.python import cp_model
 
-    n = len(arc)
-    if n < 2:
-        return 0.0, "single tile", list(range(n))
-    md = cp_model.CpModel()
-    x = {(i, j): md.NewBoolVar(f"x{i}_{j}") for i in range(n) for j in range(n) if i != j}
-    md.AddCircuit([(i, j, v) for (i, j), v in x.items()])
-    y = {t: md.NewBoolVar(f"y{t}") for t in triples}
-    into, out = {}, {}
-    for (i, j, k), v in y.items():
-        into.setdefault((i, j), []).append(v)
-        out.setdefault((j, k), []).append(v)
-    for key, vs in into.items():
-        md.Add(sum(vs) <= x[key])
-    for key, vs in out.items():
-        md.Add(sum(vs) <= x[key])
-    cost = {k: int(np.floor(arc[k] * SCALE)) for k in x}
-    sav = int(np.ceil(saving * SCALE))
-    md.Minimize(sum(cost[k] * v for k, v in x.items()) - sav * sum(y.values()))
-    used = set(zip(hint, np.roll(hint, -1).tolist(), strict=True))
-    for k, v in x.items():
-        md.AddHint(v, k in used)
     sv = cp_model.CpSolver()
     sv.parameters.num_workers = 2
     sv.parameters.max_time_in_seconds = time_limit
@@ -359,13 +323,58 @@ def stop_bound(arc: np.ndarray, triples, saving: float, time_limit: float, hint
     sv.parameters.ignore_subsolvers.append("default_lp")  # as solvers.exact: subtour cuts
     sv.parameters.extra_subsolvers.append("max_lp")
     code = sv.Solve(md)
-    if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-        raise RuntimeError(f"CP-SAT found nothing ({sv.StatusName(code)})")
-    succ = {i: j for (i, j), v in x.items() if sv.BooleanValue(v)}
-    order = [0]
-    while len(order) < n:
-        order.append(succ[order[-1]])
-    return sv.BestObjectiveBound() / SCALE, sv.StatusName(code).lower(), order
+    if code not in (cp_model.OPTIMAL, cp_model.FEASIBLE, cp_model.UNKNOWN):
+        raise RuntimeError(f"CP-SAT: {sv.StatusName(code)} (the model is wrong)")
+    return max(sv.BestObjectiveBound() / SCALE, 0.0), sv.StatusName(code).lower()
+
+
+def gtsp_bound(price: np.ndarray, owner: np.ndarray, triples: np.ndarray, saving: float,
+               time_limit: float) -> tuple[float, str]:
+    """LB2: like :func:`stop_bound` on the configurations themselves, each tile visited in
+    exactly ONE of its configurations (it arrives and leaves in the same one): a circuit
+    through one configuration per tile (the others skipped), CP-SAT's proven bound."""
+    tiles = np.unique(owner)
+    if len(tiles) < 2:
+        return 0.0, "single tile"
+    m = len(owner)
+    arcs = {(a, b): price[a, b] for a in range(m) for b in range(m)
+            if owner[a] != owner[b] and price[a, b] < IMPOSSIBLE_S}
+    md, _ = pass_model(arcs, triples.tolist(), saving, skips=m,
+                       groups=[np.flatnonzero(owner == t) for t in tiles])
+    return proven_bound(md, time_limit)
+
+
+def tsp_bound(low: np.ndarray, time_limit: float) -> tuple[float, str]:
+    """The exact closed TSP of ``low``: its proven lower bound and status. Where the exact
+    solver ends without a tour (or without a bound) the bound is 0 (true of any tour) and the
+    status says why, so one region's failure leaves the rest of the benchmark running."""
+    n = len(low)
+    if n < 2:
+        return 0.0, "single tile"
+    try:
+        res = solvers.solve(solvers.Problem(low, closed=True), "exact", seed=0,
+                            time_limit=time_limit)
+    except solvers.SolverError as exc:
+        return 0.0, f"exact failed, bound 0 ({exc})"
+    if res.lower_bound is None:
+        return 0.0, f"{res.status.value} without a bound, bound 0"
+    return float(res.lower_bound), res.status.value
+
+
+def stop_bound(arc: np.ndarray, triples, saving: float, time_limit: float, hint
+               ) -> tuple[float, str]:
+    """Min over closed tours of ``sum arc - saving x (passes used)``, a pass (i, j, k) used
+    only when the tour drives i -> j -> k (CP-SAT from the tour ``hint``): the proven lower
+    bound (:func:`proven_bound`)."""
+    n = len(arc)
+    if n < 2:
+        return 0.0, "single tile"
+    md, x = pass_model({(i, j): arc[i, j] for i in range(n) for j in range(n) if i != j},
+                       triples, saving)
+    used = set(zip(hint, np.roll(hint, -1).tolist(), strict=True))
+    for k, v in x.items():
+        md.AddHint(v, k in used)
+    return proven_bound(md, time_limit)
 
 
 def finite(low: np.ndarray) -> np.ndarray:
@@ -374,16 +383,17 @@ def finite(low: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(low), low, IMPOSSIBLE_S)
 
 
-def bounds(ws, robot, tiling, time_limit: float, radius: float, gtsp_limit: float) -> dict:
-    """LB0 and LB1 of one tiling, summed over its regions (each region its own tour)."""
-    pricing = MovePricing.of(robot)
-    reduced, alt, owner, graph = reachable(ws, robot, tiling)
+def bounds(ws, robot, tiling, pricing: MovePricing, overheads: tuple[float, float, float],
+           time_limit: float, radius: float, gtsp_limit: float) -> dict:
+    """LB0 and LB1 of one tiling, summed over its regions (each region its own tour);
+    ``overheads``: :func:`stop_overheads` of ``pricing`` (the robot's, computed once a run)."""
+    reduced, alt, owner, nodes, graph = reachable(ws, robot, tiling)
     n = len(reduced.morph)
     direct, trans, dist = config_pairs(alt, pricing)
-    cap, loss, fall = stop_overheads(pricing)
-    check_shape_paths(pricing, robot)
-    search = searched(graph, alt)
-    planned = plan_searched(graph, alt, search, dist, radius * robot.cell_size_m, pricing)
+    cap, loss, fall = overheads
+    search = searched(graph, nodes)
+    planned = plan_searched(graph, alt, owner, nodes, search, dist, radius * robot.cell_size_m,
+                            pricing)
     cfg_plain = finite(plain_prices(direct, trans, search, dist, pricing, fall, planned))
     plain = tile_min(cfg_plain, owner, n)
     cfg_stop = finite(stop_prices(direct, search, loss, fall, planned))
@@ -400,7 +410,7 @@ def bounds(ws, robot, tiling, time_limit: float, radius: float, gtsp_limit: floa
         sub = stop[np.ix_(idx, idx)]
         hint = list(solvers.solve(solvers.Problem(np.maximum(sub, 0.0), closed=True),
                                   "nearest").order) if len(idx) > 1 else [0]
-        v1, s1, tour = stop_bound(sub, trip, loss, time_limit, hint)
+        v1, s1 = stop_bound(sub, trip, loss, time_limit, hint)
         pos = np.full(len(owner), -1)
         pos[cfgs] = np.arange(len(cfgs))
         v2, s2 = (gtsp_bound(cfg_stop[np.ix_(cfgs, cfgs)], owner[cfgs], pos[cfg_trip], loss,
@@ -460,14 +470,14 @@ def own_prices(p, motion, b) -> tuple[float, float]:
     return v0, v1
 
 
-def map_rows(spec: str, robot, args, tilers: list[str]):
+def map_rows(spec: str, robot, args, tilers: list[str], pricing: MovePricing, overheads):
     """Bounds, plans and checks of one map (and the bounds of its other tilings)."""
     ws = workspace(spec, robot)
     tiling = ht.tile(ws, "auto", seed=0)
     t0 = time.perf_counter()
-    b = bounds(ws, robot, tiling, args.time_limit, args.radius, args.gtsp_limit)
+    b = bounds(ws, robot, tiling, pricing, overheads, args.time_limit, args.radius,
+               args.gtsp_limit)
     b["seconds"] = time.perf_counter() - t0
-    pricing = MovePricing.of(robot)
     row = {"b": b}
     for obj in ("cost-weight", "time"):
         p, mo, t = driven(ws, robot, tiling, obj)
@@ -484,7 +494,8 @@ def map_rows(spec: str, robot, args, tilers: list[str]):
     for m in tilers:
         try:
             other = ht.tile(ws, m, seed=0)
-            ob = bounds(ws, robot, other, args.time_limit, args.radius, 0.0)
+            ob = bounds(ws, robot, other, pricing, overheads, args.time_limit, args.radius,
+                        0.0)
         except Exception as exc:  # a tiler that does not run on this map: say why
             row["others"].append((m, None, f"{type(exc).__name__}: {exc}"[:90]))
             continue
@@ -536,6 +547,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     robot = ht.load_robot()
     tilers = [m for m in args.tilers.split(",") if m]
+    pricing = MovePricing.of(robot)  # the robot's: one for every map and tiling
+    check_shape_paths(pricing, robot)
+    overheads = stop_overheads(pricing)
     lines = ["# A lower bound on the time of any plan of a tiling", "",
              f"Command: `{recorded_command('bench_time_bound.py', argv or sys.argv[1:])}`", "",
              "Sequential mode with non-stop straight runs (as the objectives benchmark drives "
@@ -549,7 +563,8 @@ def main(argv: list[str] | None = None) -> int:
              "---|---|"]
     notes, checks, others = [], [], []
     for spec in args.maps.split(","):
-        main_line, note, check, other = report(spec, map_rows(spec, robot, args, tilers))
+        main_line, note, check, other = report(
+            spec, map_rows(spec, robot, args, tilers, pricing, overheads))
         lines.append(main_line)
         notes.append(note)
         checks.append(check)
