@@ -6,6 +6,12 @@ raises :class:`solvers.stop.Interrupted` in the main thread, except while a shie
 records the signal; the shield raises when it comes down. A C++ search that releases the GIL
 (CP-SAT) keeps the main thread from running any handler, so a watcher thread wakes on the
 signal (``signal.set_wakeup_fd``) and stops the registered searches at once.
+
+An interrupt can also come back as another exception: a signal arriving while a pybind11
+extension initialises (OR-Tools' ``cp_model_helper`` imports ``ortools.util`` from its C++
+init) turns the handler's :class:`solvers.stop.Interrupted` into ``ImportError:
+initialization failed``. So any exception that leaves a command while an interrupt is pending
+is reported as that interrupt (:func:`installed`), never as a traceback.
 """
 
 from __future__ import annotations
@@ -48,7 +54,8 @@ def _watch(fd: int) -> None:
 @contextmanager
 def installed() -> Iterator[None]:
     """Install the handlers for the duration of one command (main thread only; elsewhere,
-    e.g. a test calling ``main()`` from a thread, nothing is changed)."""
+    e.g. a test calling ``main()`` from a thread, nothing is changed). An exception leaving
+    the command while an interrupt is pending leaves as :class:`solvers.stop.Interrupted`."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -70,6 +77,11 @@ def installed() -> Iterator[None]:
         signal.signal(s, _handler)
     try:
         yield
+    except Exception as exc:
+        signum = stop.requested()
+        if signum is None:
+            raise
+        raise stop.Interrupted(signum) from exc  # the interrupt, wrapped by a library
     finally:
         for s, h in old.items():
             signal.signal(s, h)
