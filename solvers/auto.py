@@ -7,6 +7,12 @@ its status, cost, bound, time and message; the result's message says the same in
    machine's first run, or after the kernels changed, it compiles them: 20-30 s of CPU). It
    is recorded as the step ``numba start-up`` with its time, and the budget starts after it:
    the budget is the search's, so the first run on a machine is as good as the next ones.
+   A call therefore takes up to its budget plus this start-up, in the first call of a
+   process only (its ``wall_time_s`` includes it). Counted in the budget instead, a
+   machine's first run (20-30 s of compiling against the 10 s default) would search nothing,
+   and a result cut by the budget would depend on numba's disk cache. ``warm`` compiles every
+   kernel signature the steps below use (dense and sparse, open and closed: tested), so no
+   compiling is left inside the budget.
 1. ``ils`` (the compiled iterated local search) from nearest neighbour, or from the given
    order: ``KICKS_PER_NODE`` x m kicks, so the same seed gives the same tour, but never past
    its share of the budget (all of it, less a reserve for step 3 or, without step 3, 2 %

@@ -295,3 +295,40 @@ def test_ils_sparse_prices_missed_arcs_and_reaches_the_dense_local_optimum(asym)
     assert priced > 0
     assert np.isfinite(r.cost) and r.cost == pytest.approx(p.cost_of(r.order), rel=1e-12)
     assert r.cost <= 1.02 * dense.cost
+
+
+WARM_CHILD = """
+import numpy as np
+from numba.core.registry import CPUDispatcher
+from solvers import Problem, SparseProblem, solve
+from solvers import _ils_kernel, _ils_moves, _ils_tour, ils
+
+def signatures():
+    return {f"{m.__name__}.{k}": len(f.signatures) for m in (_ils_kernel, _ils_moves, _ils_tour)
+            for k, f in vars(m).items() if isinstance(f, CPUDispatcher)}
+
+assert ils.warm() > 0
+before = signatures()
+rng = np.random.default_rng(0)
+xy = rng.random((60, 2))
+c = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
+asym = c * (1 + 0.3 * rng.random((60, 60)))
+for p in (Problem(c), Problem(asym), Problem(asym, closed=False),
+          Problem(asym, closed=False, start=3), SparseProblem.from_dense(Problem(asym), 8)):
+    steps = [s["solver"] for s in solve(p, "auto", time_limit=2, seed=0, exact_max_n=0).steps]
+    assert "numba start-up" not in steps, steps  # once a process, before the first budget
+after = signatures()
+print(sorted(k for k in after if after[k] != before.get(k, 0)))
+"""
+
+
+def test_auto_leaves_no_numba_compiling_inside_its_budget():
+    """After ``ils.warm()`` (auto's start-up step, before the budget) no ``auto`` run of any
+    kind compiles another kernel signature: the start-up is wholly outside the budget."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-c", WARM_CHILD], capture_output=True, text=True,
+                          timeout=300, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "[]", f"compiled inside the budget: {proc.stdout}"
