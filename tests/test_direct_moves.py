@@ -66,3 +66,28 @@ def test_direct_known_that_cannot_be_built_raises(robot):
     g.spin_ok = {k: np.zeros_like(m) for k, m in g.spin_ok.items()}  # no spin is clear now
     with pytest.raises(RuntimeError, match="direct_known: direct-"):
         g.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i], int(cg[i]), og[i])
+
+
+def test_memoised_direct_costs_equal_the_computed_ones(robot, monkeypatch):
+    # the graph memoises direct costs by node pair: a batch with repeats, placements off the
+    # lattice and pairs met before gives what the plain vectorised pricing gives
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    g = MoveGraph(ws, robot, EnergyModel.build(robot, "paper"))
+    cs, os_, cg, og = _pairs(g, count=400, seed=3)
+    os_ = os_.copy()
+    os_[:5] = (-7, -7)  # no node there: priced each time
+    want = direct.DirectMoves.direct_costs(g, cs, os_, cg, og, choice=True)
+    half = slice(0, 200)
+    g.direct_costs(cs[half], os_[half], cg[half], og[half])  # the first half is met before
+    order = np.r_[np.arange(400), np.arange(0, 400, 7)]  # and some pairs twice in one batch
+    got = g.direct_costs(cs[order], os_[order], cg[order], og[order], choice=True)
+    for w, x in zip(want, got, strict=True):
+        assert np.array_equal(w[order], x)
+    assert np.isinf(got[0][:5]).all() and (got[1][:5] == -1).all()
+    # every pair with a node is answered from the memo now, without pricing again
+    calls = []
+    real = direct.DirectMoves.direct_costs
+    monkeypatch.setattr(direct.DirectMoves, "direct_costs",
+                        lambda self, *a, **k: calls.append(len(a[0])) or real(self, *a, **k))
+    again = g.direct_costs(cs[5:], os_[5:], cg[5:], og[5:])
+    assert np.array_equal(again, want[0][5:]) and calls == []

@@ -233,3 +233,72 @@ def test_a_body_past_the_blocked_border_is_blocked():
     assert grid.groups_hit(hulls, np.arange(4), 4).tolist() == [False, True, True, True]
     clear = grid.clearances(hulls, np.arange(4), 4)
     assert clear[0] == pytest.approx(0.5) and (clear[1:] <= 0).all()
+
+
+def test_drives_checked_in_rounds_equal_every_piece_checked(office):
+    # drives_clear leaves the later pieces of a drive found blocked unchecked; the answer is
+    # the one of checking every piece's hulls at once
+    from htetran_opt.motion.footprint import block_vertices
+    from htetran_opt.motion.moves import PIECE_CELLS
+
+    _, _, g, _, _ = office
+    rng = np.random.default_rng(5)
+    src = rng.choice(g.n_nodes, size=300, replace=False)
+    q0 = np.array([g.pose(int(g.node_cfg[u]), g.node_off[u]) for u in src])
+    q1 = q0.copy()
+    q1[:, :2] += rng.uniform(-12, 12, size=(len(src), 2))  # up to a dozen pieces
+    hulls, owner = [], []
+    for i in range(len(src)):
+        k = max(1, int(np.ceil(np.hypot(*(q1[i, :2] - q0[i, :2])) / PIECE_CELLS)))
+        tri = block_vertices(q0[i:i + 1], 1.0)[0]
+        d = q1[i, :2] - q0[i, :2]
+        for j in range(k):
+            hulls.append(np.concatenate([tri + j / k * d, tri + (j + 1) / k * d], axis=1))
+            owner += [i] * 4
+    want = ~g.grid.groups_hit(np.concatenate(hulls), np.array(owner), len(src))
+    got = g.drives_clear(q0, q1)
+    assert np.array_equal(got, want)
+    assert 0 < got.sum() < len(got)  # clear and blocked drives both
+    # memoised checks give the same answers, twice
+    assert np.array_equal(g._drives_clear_memo(q0, q1), want)
+    assert np.array_equal(g._drives_clear_memo(q0[::-1], q1[::-1]), want[::-1])
+
+
+def test_straightened_runs_take_the_farthest_clear_drive(office, monkeypatch):
+    # each run of drives of a searched path becomes drives that are clear, each to the
+    # farthest end of its run that is clear from its start (the plain greedy, one check at a
+    # time); the other parts stay as they are
+    from htetran_opt.motion.parts import Part
+
+    _, _, g, tiles, pricer = office
+    n = pricer.nodes
+    raw, out = [], []
+    real = g._straighten
+    monkeypatch.setattr(g, "_straighten", lambda parts: raw.append(parts) or out.append(
+        real(parts)) or out[-1])
+    rng = np.random.default_rng(6)
+    labels = g.components()
+    for i, j in rng.integers(0, len(tiles), size=(40, 2)):
+        if i != j and labels[n.node[i]] == labels[n.node[j]]:
+            g.search(int(n.node[i]), int(n.node[j]))
+    assert len(raw) > 10
+    for parts, got in zip(raw, out, strict=True):
+        k, want = 0, []
+        while k < len(parts):
+            if parts[k].kind != "drive":
+                want.append(parts[k])
+                k += 1
+                continue
+            j = k
+            while j + 1 < len(parts) and parts[j + 1].kind == "drive":
+                j += 1
+            e = next((c for c in range(j, k, -1)
+                      if g.drives_clear(parts[k].q_from, parts[c].q_to)[0]), k)
+            want.append(Part("drive", parts[k].q_from, parts[e].q_to, parts[k].morph_from,
+                             parts[k].morph_to))
+            k = e + 1
+        assert len(got) == len(want)
+        for p, w in zip(got, want, strict=True):
+            assert (p.kind, p.morph_from, p.morph_to) == (w.kind, w.morph_from, w.morph_to)
+            assert np.array_equal(p.q_from, w.q_from) and np.array_equal(p.q_to, w.q_to)
+    assert sum(len(p) - len(q) for p, q in zip(raw, out, strict=True)) > 0  # some joined

@@ -197,3 +197,32 @@ def test_bad_power_values_name_the_key(tmp_path):
         f.write_text(f"[power]\n{key} = {value}\n")
         with pytest.raises(RobotConfigError, match=f"power.{key}"):
             load_robot(f)
+
+
+def test_moves_priced_together_as_one_at_a_time(robot):
+    # parts_prices prices many planned moves in one closed-form call, planned_prices once per
+    # move: the same figures as parts_price move by move
+    from htetran_opt.model.energy import EnergyModel
+    from htetran_opt.motion.moves import MoveGraph
+    from htetran_opt.motion.pricing import parts_price, parts_prices
+    from htetran_opt.planning.objectives import planned_prices
+
+    ws = from_text(ROOM, robot.cell_size_m, name="room")
+    g = MoveGraph(ws, robot, EnergyModel.build(robot, "paper"))
+    pricing = MovePricing.of(robot)
+    rng = np.random.default_rng(2)
+    moves = []
+    for u, v in rng.integers(0, g.n_nodes, size=(60, 2)):
+        mv = g.search(int(u), int(v)) if u != v else None
+        if mv is not None:
+            moves.append(mv)
+    moves.append(moves[0])  # a move twice
+    assert len({len(m.parts) for m in moves}) > 3  # moves of many lengths
+    one = np.array([parts_price(m.parts, pricing, g.world) for m in moves])
+    t, e = parts_prices([m.parts for m in moves], pricing, g.world)
+    assert np.array_equal(t, one[:, 0]) and np.array_equal(e, one[:, 1])
+    assert (t > 0).all() and (e > 0).all()
+    for _ in range(2):  # priced, then looked up
+        t2, e2 = planned_prices(moves, pricing, g)
+        assert np.array_equal(t2, one[:, 0]) and np.array_equal(e2, one[:, 1])
+    assert parts_prices([], pricing)[0].shape == (0,)

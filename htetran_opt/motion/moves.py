@@ -38,6 +38,9 @@ from htetran_opt.motion.sweep import BlockedGrid, placement_pose
 _TABLE = placement_table()
 #: Drives are checked in pieces of at most this length [cells] (small boxes around them).
 PIECE_CELLS = 1.0
+#: The pieces of drives are checked in rounds (pieces 0, then 1-2, 3-6, the rest), each only
+#: for the drives not found blocked yet.
+PIECE_ROUNDS = (1, 3, 7, np.inf)
 #: Bounded searches run on the window of the map their cost limit can reach; sources are
 #: batched by blocks of this many cells a side.
 WINDOW_BLOCK = 8
@@ -86,6 +89,8 @@ class MoveGraph(DirectMoves, Clearances):
         rel = _TABLE[:, 1, :2] + CENTROID_OFFSETS[_TABLE[:, 1, 2]]
         self._pose_margin = float(np.ptp(rel, axis=0).max()) + 1e-9
         self._tpath_table = None
+        self._direct_memo: dict[int, tuple[float, int, int]] = {}
+        self._drive_memo: dict[bytes, bool] = {}
         self._build_edges()
 
     # ------------------------------------------------------------------ masks and graph
@@ -163,14 +168,56 @@ class MoveGraph(DirectMoves, Clearances):
         idx = np.repeat(np.arange(p), k)
         start = np.concatenate([[0], np.cumsum(k)[:-1]])
         j = np.arange(len(idx)) - np.repeat(start, k)
-        s0 = (j / k[idx])[:, None]
-        s1 = ((j + 1) / k[idx])[:, None]
         tri = block_vertices(q_from, 1.0)  # (p, 4, 3, 2)
-        delta = (q_to[:, :2] - q_from[:, :2])[idx][:, None, None, :]
-        t0 = tri[idx] + s0[:, :, None, None] * delta
-        t1 = tri[idx] + s1[:, :, None, None] * delta
-        hulls = np.concatenate([t0, t1], axis=2).reshape(-1, 6, 2)  # (pieces * 4, 6, 2)
-        return ~self.grid.groups_hit(hulls, np.repeat(idx, 4), p)
+        delta = q_to[:, :2] - q_from[:, :2]
+        hit = np.zeros(p, dtype=bool)
+        lo = 0
+        for hi in PIECE_ROUNDS:  # a drive found blocked has its later pieces left unchecked
+            sel = np.flatnonzero((j >= lo) & (j < hi) & ~hit[idx])
+            lo = hi
+            if len(sel) == 0:
+                continue
+            ii, jj = idx[sel], j[sel]
+            s0 = (jj / k[ii])[:, None, None, None]
+            s1 = ((jj + 1) / k[ii])[:, None, None, None]
+            d = delta[ii][:, None, None, :]
+            hulls = np.concatenate([tri[ii] + s0 * d, tri[ii] + s1 * d], axis=2)
+            hit |= self.grid.groups_hit(hulls.reshape(-1, 6, 2), np.repeat(ii, 4), p)
+        return ~hit
+
+    def direct_costs(self, cs, os_, cg, og, *, choice: bool = False):
+        """:meth:`DirectMoves.direct_costs`, memoised by lattice node pair: a pair's direct
+        move depends on its two placements only, and the planner asks for the same pairs again
+        (the searches of several weights, every round of the pose choice). Placements without
+        a node are priced each time."""
+        cs, cg = np.asarray(cs, dtype=np.int64), np.asarray(cg, dtype=np.int64)
+        os_, og = np.asarray(os_).reshape(-1, 2), np.asarray(og).reshape(-1, 2)
+        u, v = self.nodes_of(cs, os_), self.nodes_of(cg, og)
+        key = np.where((u >= 0) & (v >= 0), u * self.n_nodes + v, -1)
+        memo = self._direct_memo
+        got = [memo.get(k) for k in key.tolist()]
+        todo = np.array([i for i, g in enumerate(got) if g is None], dtype=np.int64)
+        if len(todo):
+            keys, first = np.unique(key[todo], return_index=True)
+            new = todo[first]  # one of each missing pair (keys -1: each placement its own)
+            if keys[0] < 0:
+                new = np.concatenate([todo[key[todo] < 0], new[1:]])
+            c, var, k = DirectMoves.direct_costs(self, cs[new], os_[new], cg[new], og[new],
+                                                 choice=True)
+            rows = zip(c.tolist(), var.tolist(), k.tolist(), strict=True)
+            for i, row in zip(new.tolist(), rows, strict=True):
+                got[i] = row
+                if key[i] >= 0:
+                    memo[int(key[i])] = row
+            for i in todo.tolist():
+                if got[i] is None:
+                    got[i] = memo[int(key[i])]
+        p = len(cs)
+        best = np.array([g[0] for g in got], dtype=float).reshape(p)
+        if not choice:
+            return best
+        return (best, np.array([g[1] for g in got], dtype=np.int64).reshape(p),
+                np.array([g[2] for g in got], dtype=np.int64).reshape(p))
 
     # ------------------------------------------------------------------ search
     def _reach_cells(self, limit: float) -> float:
@@ -264,12 +311,13 @@ class MoveGraph(DirectMoves, Clearances):
         if nodes is None:
             return None
         parts = []
-        n = self.n_nodes
-        for u, v in zip(nodes[:-1], nodes[1:], strict=True):
-            i = int(self.edge_prim[np.searchsorted(self.edge_key, u * n + v)])
+        path = np.asarray(nodes, dtype=np.int64)
+        prims = self.edge_prim[np.searchsorted(self.edge_key,
+                                               path[:-1] * self.n_nodes + path[1:])].tolist()
+        poses = [self.pose(int(self.node_cfg[u]), self.node_off[u]) for u in nodes]
+        for k, i in enumerate(prims):
             p = self.lat.primitives[i]
-            q0 = self.pose(int(self.node_cfg[u]), self.node_off[u])
-            q1 = self.pose(int(self.node_cfg[v]), self.node_off[v])
+            q0, q1 = poses[k].copy(), poses[k + 1].copy()
             if parts:  # keep the heading continuous
                 q0[2] = parts[-1].q_to[2]
             if p.kind == "drive":
@@ -302,33 +350,70 @@ class MoveGraph(DirectMoves, Clearances):
         return (local if ids is None else ids[local]).tolist()
 
     def _straighten(self, parts):
-        """Replace runs of drives by the farthest straight drive that is clear."""
-        out, i = [], 0
-        while i < len(parts):
-            if parts[i].kind != "drive":
-                out.append(parts[i])
-                i += 1
+        """Replace runs of drives by the farthest straight drive that is clear, from the
+        run's start, then from the part after that drive's end, ... (every run of the path
+        takes its next step in one batch of drive checks)."""
+        runs, k = [], 0
+        while k < len(parts):
+            if parts[k].kind != "drive":
+                k += 1
                 continue
-            j = i
+            j = k
             while j + 1 < len(parts) and parts[j + 1].kind == "drive":
                 j += 1
-            while i <= j:
-                e = self._farthest_clear(parts, i, j)
-                out.append(Part("drive", parts[i].q_from, parts[e].q_to, parts[i].morph_from,
-                                parts[i].morph_to))
-                i = e + 1
+            runs.append((k, j))
+            k = j + 1
+        steps: list[list[tuple[int, int]]] = [[] for _ in runs]
+        at = {r: i for r, (i, _) in enumerate(runs)}  # each unfinished run's next start
+        while at:
+            starts, ends = [], []
+            for r, i in at.items():
+                es = range(runs[r][1], i, -1)
+                starts += [parts[i].q_from] * len(es)
+                ends += [parts[e].q_to for e in es]
+            clear = (self._drives_clear_memo(np.array(starts), np.array(ends)).tolist()
+                     if ends else [])
+            pos, nxt = 0, {}
+            for r, i in at.items():
+                j = runs[r][1]
+                e = i  # one primitive: always clear
+                for c, ok in zip(range(j, i, -1), clear[pos:pos + j - i], strict=True):
+                    if ok:  # the farthest clear end (clearance is not monotone in e)
+                        e = c
+                        break
+                pos += j - i
+                steps[r].append((i, e))
+                if e < j:
+                    nxt[r] = e + 1
+            at = nxt
+        out, k, r = [], 0, 0
+        while k < len(parts):
+            if r < len(runs) and k == runs[r][0]:
+                for i, e in steps[r]:
+                    out.append(Part("drive", parts[i].q_from, parts[e].q_to,
+                                    parts[i].morph_from, parts[i].morph_to))
+                k = runs[r][1] + 1
+                r += 1
+            else:
+                out.append(parts[k])
+                k += 1
         return out
 
-    def _farthest_clear(self, parts, i: int, j: int) -> int:
-        """The largest e in [i, j] whose straight drive parts[i] -> parts[e] is clear (e = i,
-        one primitive, always is). Clearance is not monotone in e: every candidate is checked,
-        in one call."""
-        es = np.arange(j, i, -1)
-        if len(es) == 0:
-            return i
-        ends = np.array([parts[e].q_to for e in es])
-        clear = self.drives_clear(np.repeat(parts[i].q_from[None], len(es), axis=0), ends)
-        return int(es[np.argmax(clear)]) if clear.any() else i
+    def _drives_clear_memo(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+        """:meth:`drives_clear`, memoised by the drives' exact end poses: searches from nearby
+        tiles straighten the same runs of drives again (about four checks in five at 50
+        tiles). Only the drives not met before are checked, in one call."""
+        q_from = np.ascontiguousarray(q_from, dtype=float)
+        q_to = np.ascontiguousarray(q_to, dtype=float)
+        memo = self._drive_memo
+        keys = [a.tobytes() + b.tobytes() for a, b in zip(q_from, q_to, strict=True)]
+        got = [memo.get(k) for k in keys]
+        todo = [k for k, g in enumerate(got) if g is None]
+        if todo:
+            for k, ok in zip(todo, self.drives_clear(q_from[todo], q_to[todo]).tolist(),
+                             strict=True):
+                memo[keys[k]] = got[k] = ok
+        return np.array(got, dtype=bool)
 
     # ------------------------------------------------------------------ pricing
     def _finish(self, parts, method) -> MovePlan:

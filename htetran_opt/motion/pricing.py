@@ -213,11 +213,9 @@ def motion_prices(motion, pricing: MovePricing) -> list[list[tuple[tuple[int, ..
     return out
 
 
-def parts_price(parts, pricing: MovePricing, world=None) -> tuple[float, float]:
-    """Closed-form time [s] and motion energy [J] of a planned move given as its parts
-    (``htetran_opt.motion.moves.Part``: swing, spin, drive, in order), grouped into trajectory
-    segments the way the planner groups them (a swing, then a spin, then a drive; a part of an
-    earlier kind starts a new segment). ``world`` maps the parts' poses to metres."""
+def _segments(parts) -> list[list]:
+    """The parts of one move grouped into trajectory segments the way the planner groups them
+    (a swing, then a spin, then a drive; a part of an earlier kind starts a new segment)."""
     rank = {"swing": 0, "spin": 1, "drive": 2}
     segs: list[list] = []
     last = -1
@@ -228,11 +226,40 @@ def parts_price(parts, pricing: MovePricing, world=None) -> tuple[float, float]:
         else:
             segs.append([p])
         last = r
+    return segs
+
+
+def parts_prices(moves, pricing: MovePricing, world=None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`parts_price` of many moves (each given as its parts) in one closed-form call:
+    (m,) time [s] and motion energy [J], each move's the sum of its own segments' (the same
+    values as pricing the moves one at a time)."""
+    segs, count = [], []
+    for parts in moves:
+        ss = _segments(parts)
+        segs += ss
+        count.append(len(ss))
+    t_out, e_out = np.zeros(len(count)), np.zeros(len(count))
     if not segs:
-        return 0.0, 0.0
-    to_m = world or (lambda q: q)
-    q0 = np.array([to_m(s[0].q_from) for s in segs])
-    q1 = np.array([to_m(s[-1].q_to) for s in segs])
-    coef = np.array([pricing.coef[s[0].morph_from, s[-1].morph_to] for s in segs])
-    t, e = segment_cost(q0, q1, pricing.limits, coef)
-    return float(t.sum()), float(e.sum())
+        return t_out, e_out
+    q0 = np.array([s[0].q_from for s in segs], dtype=float)
+    q1 = np.array([s[-1].q_to for s in segs], dtype=float)
+    if world is not None:
+        q0, q1 = world(q0), world(q1)
+    mf = np.array([s[0].morph_from for s in segs], dtype=np.int64)
+    mt = np.array([s[-1].morph_to for s in segs], dtype=np.int64)
+    t, e = segment_cost(q0, q1, pricing.limits, pricing.coef[mf, mt])
+    lo = 0
+    for k, c in enumerate(count):
+        if c:  # a move's own slice, summed as an array of its own would be
+            t_out[k], e_out[k] = t[lo:lo + c].sum(), e[lo:lo + c].sum()
+        lo += c
+    return t_out, e_out
+
+
+def parts_price(parts, pricing: MovePricing, world=None) -> tuple[float, float]:
+    """Closed-form time [s] and motion energy [J] of a planned move given as its parts
+    (``htetran_opt.motion.moves.Part``: swing, spin, drive, in order), grouped into trajectory
+    segments the way the planner groups them (a swing, then a spin, then a drive; a part of an
+    earlier kind starts a new segment). ``world`` maps the parts' poses to metres."""
+    t, e = parts_prices([parts], pricing, world)
+    return float(t[0]), float(e[0])

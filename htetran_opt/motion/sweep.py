@@ -96,24 +96,30 @@ def hull_wedges_many(hulls: np.ndarray, owner: np.ndarray, n: int) -> list[np.nd
     group = np.cumsum(first) - 1  # the (owner, wedge) of each pair
     swept = np.zeros(len(start), dtype=bool)
     _mark_entered(swept, group, lambda part: _sat_depth(hh[part], tri[part]), OVERLAP_EPS,
-                  (1, 4, 16, 64, np.inf), 100_000)
+                  (1, 4, 16, 64, np.inf), 100_000, start)
     sw, so = w[start[swept]], own[start[swept]]
     return [sw[so == g].reshape(-1, 3) for g in range(n)]
 
 
 def _mark_entered(flag: np.ndarray, group: np.ndarray, depth, eps: float, bands,
-                  chunk: int) -> None:
+                  chunk: int, start: np.ndarray | None = None) -> None:
     """Set ``flag[group[k]]`` where pair k's overlap ``depth(indices)[..]`` exceeds ``eps``.
     ``group`` (one label per pair, equal labels adjacent) ranks the pairs within their group;
     the pairs of rank below ``bands[0]`` are tested first, then those up to ``bands[1]``, ...,
     each band only for the groups not yet flagged, ``chunk`` pairs a call: most groups are
-    settled by their first pairs, so their other pairs are never tested."""
+    settled by their first pairs, so their other pairs are never tested. ``start``: the first
+    pair of each group where the caller has them."""
     n = len(group)
-    start = np.flatnonzero(np.r_[True, group[1:] != group[:-1]]) if n else np.zeros(0, int)
+    if start is None:
+        start = (np.flatnonzero(np.r_[True, group[1:] != group[:-1]]) if n
+                 else np.zeros(0, dtype=np.int64))
     rank = np.arange(n) - np.repeat(start, np.diff(np.r_[start, n]))
+    todo = np.arange(n)  # the pairs of groups not flagged yet, in order
     lo_rank = 0
     for hi_rank in bands:
-        sel = np.flatnonzero((rank >= lo_rank) & (rank < hi_rank) & ~flag[group])
+        todo = todo[~flag[group[todo]]]  # drop the pairs of the groups flagged so far
+        r = rank[todo]
+        sel = todo[(r >= lo_rank) & (r < hi_rank)]
         for k in range(0, len(sel), chunk):
             part = sel[k:k + chunk]
             flag[group[part[depth(part) > eps]]] = True
@@ -142,6 +148,9 @@ class BlockedGrid:
         self._width = nx + 2 * p
         self._key = cy * self._width + cx
         self._wedges = np.stack([cx - p, cy - p, d], axis=1)
+        # each blocked wedge's triangle and box, computed once for every hull that meets it
+        self._tri = wedge_vertices(self._wedges, 1.0, (0.0, 0.0))
+        self._tri_lo, self._tri_hi = self._tri.min(axis=1), self._tri.max(axis=1)
 
     def _any_blocked(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """(p,) True where cells lo..hi (inclusive) hold a blocked wedge or leave the map."""
@@ -193,12 +202,12 @@ class BlockedGrid:
             return hit
         hu, grp = hulls[near], np.asarray(group)[near]
         h, w = self._pairs(lo[near], hi[near])
-        tri = wedge_vertices(self._wedges[w], 1.0, (0.0, 0.0))
         # boxes first (x and y are separating axes too)
-        box = ((hu.max(1)[h] - tri.min(1) > eps) & (tri.max(1) - hu.min(1)[h] > eps)).all(1)
-        h, tri = h[box], tri[box]
+        box = ((hu.max(1)[h] - self._tri_lo[w] > eps)
+               & (self._tri_hi[w] - hu.min(1)[h] > eps)).all(1)
+        h, w = h[box], w[box]
         order = np.argsort(grp[h], kind="stable")
-        h, tri = h[order], tri[order]
+        h, tri = h[order], self._tri[w[order]]
         _mark_entered(hit, grp[h], lambda part: _sat_depth(hu[h[part]], tri[part]), eps,
                       (4, 16, 64, np.inf), chunk)
         return hit
@@ -228,7 +237,7 @@ class BlockedGrid:
         h, w = self._pairs(lo[near], hi[near])
         if len(h) == 0:
             return out
-        tri = wedge_vertices(self._wedges[w], 1.0, (0.0, 0.0))
+        tri = self._tri[w]
         near = group_min_distance(hu, tri, h, np.arange(len(h)), own[h], n, cap)
         return np.minimum(out, near)
 

@@ -35,9 +35,15 @@ import numpy as np
 
 import solvers
 from htetran_opt.errors import HtetranError
-from htetran_opt.motion.pricing import MovePricing, parts_price
+from htetran_opt.motion.pricing import MovePricing
 from htetran_opt.planning.move_costs import MovePricer, TileNodes
-from htetran_opt.planning.objectives import _scale, combine, move_values, objective_problem
+from htetran_opt.planning.objectives import (
+    _scale,
+    combine,
+    move_values,
+    objective_problem,
+    planned_prices,
+)
 from htetran_opt.planning.poses import best_configs
 from htetran_opt.planning.run_tours import refine_result
 from htetran_opt.tiling.waypoints import Tiles
@@ -116,13 +122,16 @@ def _reprice(problem, pricer, order, objective, robot, pricing, sub, closed, imp
         order = list(res.order)
         todo = [(i, j) for i, j in _tour_pairs(order, closed) if not exact[i, j]]
         changed = False
-        for (i, j), mv in zip(todo, pricer.plan_many(todo), strict=True):
+        planned = pricer.plan_many(todo)
+        for i, j in todo:
             exact[i, j] = True
-            if mv.method == "search":
-                value = float(combine(objective, pricing, *parts_price(mv.parts, pricing,
-                                                                      pricer.g.world)))
-                if abs(value - cost[i, j]) > 1e-9 * max(1.0, value):
-                    cost[i, j], changed = value, True
+        searched = [k for k, mv in enumerate(planned) if mv.method == "search"]
+        t, e = planned_prices([planned[k] for k in searched], pricing, pricer.g)
+        for k, ts, es in zip(searched, t.tolist(), e.tolist(), strict=True):
+            i, j = todo[k]
+            value = float(combine(objective, pricing, ts, es))
+            if abs(value - cost[i, j]) > 1e-9 * max(1.0, value):
+                cost[i, j], changed = value, True
         if not changed:
             break
     return posed, res

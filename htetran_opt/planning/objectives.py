@@ -23,14 +23,16 @@ the real trajectory.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
-from scipy.spatial import cKDTree
 
 import solvers
 from htetran_opt.errors import HtetranError
 from htetran_opt.model.energy import EnergyModel, wrap_angle
-from htetran_opt.motion.pricing import MovePricing, parts_price
+from htetran_opt.motion.pricing import MovePricing, parts_prices
 from htetran_opt.planning.sparse_costs import ListedPairs
+from htetran_opt.planning.travel import nearest
 
 COST_WEIGHT = "cost-weight"
 #: Objective names; ``weighted:W`` takes a weight W in [0, 1].
@@ -133,23 +135,47 @@ def _scale(planned: np.ndarray, bound: np.ndarray) -> np.ndarray:
     return np.clip(s, 1.0, MAX_DETOUR_SCALE)
 
 
-def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray,
-              limit: int = SEARCH_PAIRS):
+#: Closed-form (time, energy) of planned moves, by move: a move is priced once however many
+#: searches, pose choices and re-pricings of a plan meet it (:func:`planned_prices`).
+_PRICED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def planned_prices(moves, pricing: MovePricing, graph) -> tuple[np.ndarray, np.ndarray]:
+    """(m,) time [s] and motion energy [J] of planned moves (``MovePlan``, parts in ``graph``'s
+    cell units) priced part by part (:func:`~htetran_opt.motion.pricing.parts_price`); the
+    moves not priced before are priced in one closed-form call, the others looked up."""
+    t, e = np.empty(len(moves)), np.empty(len(moves))
+    todo = []
+    for k, mv in enumerate(moves):
+        got = _PRICED.get(mv)
+        if got is not None and got[0] is pricing and got[1] is graph:
+            t[k], e[k] = got[2], got[3]
+        else:
+            todo.append(k)
+    if todo:
+        tt, ee = parts_prices([moves[k].parts for k in todo], pricing, graph.world)
+        for k, a, b in zip(todo, tt.tolist(), ee.tolist(), strict=True):
+            t[k], e[k] = a, b
+            _PRICED[moves[k]] = (pricing, graph, a, b)
+    return t, e
+
+
+def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray):
     """Pairs among ``a -> b`` that have no direct move: (indices, time, energy) of the move the
-    planner makes instead (its lattice search), priced part by part, at most ``limit``."""
+    planner makes instead (its lattice search), priced part by part, at most
+    :data:`SEARCH_PAIRS` of them (the first, in the order given)."""
     n = pricer.nodes
     direct = pricer.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
-    todo = np.flatnonzero(~np.isfinite(direct))[:limit]
-    t, e = np.empty(len(todo)), np.empty(len(todo))
-    for k, i in enumerate(todo):
-        try:
-            mv = pricer.plan(int(a[i]), int(b[i]))
+    todo = np.flatnonzero(~np.isfinite(direct))[:SEARCH_PAIRS]
+    found, moves = [], []
+    for k, i in enumerate(todo.tolist()):
+        try:  # no direct move is clear (direct_costs): search at once
+            moves.append(pricer.plan(int(a[i]), int(b[i]), direct=False))
         except HtetranError:  # unreachable: leave the pair to the planned-cost scale
-            t[k] = e[k] = np.nan
             continue
-        t[k], e[k] = parts_price(mv.parts, pricing, pricer.g.world)
-    ok = np.isfinite(t)
-    return todo[ok], t[ok], e[ok]
+        found.append(k)
+    t, e = planned_prices(moves, pricing, pricer.g)
+    return todo[np.asarray(found, dtype=np.int64)], t, e
 
 
 def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, pricer=None,
@@ -207,10 +233,10 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, p
         if n <= ALL_PAIRS_MAX and known is None:
             a, b = src[src != dst], dst[src != dst]
         elif kk > 0:
-            _, near = cKDTree(sub.xy).query(sub.xy, k=kk + 1)
+            near = nearest(sub.xy, kk)
             a = np.repeat(np.arange(n), near.shape[1])
-            b = np.asarray(near).ravel()
-            keep = a != b
+            b = near.ravel()
+            keep = np.ones(len(a), dtype=bool)
             if known is not None:  # moves between unchanged tiles keep their known price
                 same = np.asarray(known[1], dtype=bool)
                 keep &= ~(same[a] & same[b])
