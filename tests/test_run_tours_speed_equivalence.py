@@ -167,3 +167,16 @@ def test_best_neighbour_refuses_a_tour_of_other_tiles(region):
     v = RunValue(cost, sub, pricing, objective, True)
     with pytest.raises(ValueError, match="one tour of all"):
         v.best_neighbour(np.arange(len(sub) - 1))
+
+
+def test_a_move_without_a_finite_price_values_every_candidate_exactly(region):
+    cost, sub, pricing, objective = region
+    cost = np.array(cost, dtype=float)
+    cost[1, 2] = cost[2, 1] = np.inf  # moves between tiles 1 and 2 never taken
+    v = RunValue(cost, sub, pricing, objective, True)
+    t = _tours(len(sub), 1, 13)[0]
+    cand = _candidates(t)
+    exact = v(cand)
+    assert np.isinf(exact).any() and np.isfinite(exact).any()
+    k, row, val = v.best_neighbour(t)
+    assert k == int(np.argmin(exact)) and val == exact[k] and np.isfinite(val)

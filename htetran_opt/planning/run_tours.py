@@ -147,8 +147,11 @@ class RunValue:
             raise ValueError(f"best_neighbour needs one tour of all {self.n} tiles (at least 4),"
                              f" got shape {order.shape}")
         pieces, rev = _pieces(order.size)
-        approx = self._approx(order, pieces, rev)
-        near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
+        if np.isfinite(self.scale):
+            approx = self._approx(order, pieces, rev)
+            near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
+        else:  # a price without a size to round against: every candidate exactly
+            near = np.arange(len(pieces))
         rows = _assemble(order, pieces[near], rev[near])
         exact = self(rows)
         k = int(np.argmin(exact))
@@ -261,8 +264,7 @@ class RunValue:
                 mid = pr[r2] - pr[np.minimum(r1 + 1, r2)]
                 tiles = (o[p], o[np.minimum(p + 1, n - 1)], o[np.maximum(q - 1, 0)], o[q])
             fields = dict(has=q >= p, inner=inner, whole=r1 == r2, rest=rest[qc + 1] - rest[pc],
-                          total=total, first_len=first_len, mid=np.where(inner, mid, 0.0),
-                          last_len=last_len)
+                          total=total, first_len=first_len, mid=mid, last_len=last_len)
             fields.update(zip(("first", "second", "before_last", "last"), tiles, strict=True))
             for key, val in fields.items():
                 val = np.broadcast_to(val, (n, n))
