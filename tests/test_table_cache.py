@@ -1,5 +1,6 @@
 """The disk cache of the motion lattice tables: a hit is the fresh build, bad files are rebuilt
-with one warning, an unwritable folder only skips caching. Every test has its own cache folder."""
+with one warning, an unwritable folder only skips caching, a table keeps its most recently used
+files up to a bound. Every test has its own cache folder."""
 
 import logging
 
@@ -54,10 +55,10 @@ def test_hit_equals_fresh_build(cache, servo, caplog):
     with caplog.at_level(logging.WARNING):
         first = _lattice(servo)  # builds and writes
         path = _file(cache)
-        stamp = path.stat().st_mtime_ns
+        raw, inode = path.read_bytes(), path.stat().st_ino
         second = _lattice(servo)  # reads
     assert not caplog.records
-    assert path.stat().st_mtime_ns == stamp  # read, not written again
+    assert path.stat().st_ino == inode and path.read_bytes() == raw  # read, not written again
     assert not list(cache.glob("*.tmp"))  # the temporary file was renamed
     _same(fresh, first)
     _same(fresh, second)
@@ -152,7 +153,7 @@ def test_writing_a_table_removes_only_its_files_of_other_keys(cache):
     link = cache / f"demo-{'4' * 24}.npz"
     link.symlink_to(outside)
     key = "ab" * 32
-    got = table_cache.load_or_build("demo", key, lambda: {"a": np.arange(3)})
+    got = table_cache.load_or_build("demo", key, lambda: {"a": np.arange(3)}, keep=1)
     assert np.array_equal(got["a"], np.arange(3))
     new = table_cache.cache_path("demo", key)
     assert new.is_file() and not old.exists() and not older.exists()
@@ -160,13 +161,83 @@ def test_writing_a_table_removes_only_its_files_of_other_keys(cache):
     assert folder.is_dir() and link.is_symlink() and outside.read_bytes() == b"y"
     # a hit writes nothing and so removes nothing
     old.write_bytes(b"x")
-    table_cache.load_or_build("demo", key, lambda: pytest.fail("rebuilt"))
+    table_cache.load_or_build("demo", key, lambda: pytest.fail("rebuilt"), keep=1)
     assert old.exists()
 
 
-def test_a_new_key_replaces_the_lattice_file(cache, servo, monkeypatch):
+def test_a_new_key_adds_a_lattice_file_beside_the_first(cache, servo, monkeypatch):
     _lattice(servo)
     first = _file(cache)
     monkeypatch.setattr(table_cache, "FORMAT_VERSION", table_cache.FORMAT_VERSION + 1)
-    _lattice(servo)  # another key: built again, the first file removed
-    assert _file(cache) != first and not first.exists()
+    _lattice(servo)  # another key: built again, the first file kept (within the bound)
+    files = sorted(cache.glob("lattice-*.npz"))
+    assert len(files) == 2 and first in files
+
+
+def _robot_file(folder, h1_range):
+    path = folder / f"robot-{h1_range[0]:g}.toml"
+    path.write_text(f"[hinges]\nh1_range_deg = [{h1_range[0]}, {h1_range[1]}]\n")
+    return path
+
+
+def test_two_robots_alternating_build_each_table_once(cache, tmp_path, monkeypatch):
+    from htetran_opt.model.robot import load_robot
+
+    # two robot files of other hinge ranges: morphology "S" needs h1 = 90 deg, reached as
+    # 90 in [90, 270] and as 450 in [270, 450], so other servo angles, another table
+    servos = {name: np.round(servo_angles_rad(load_robot(_robot_file(tmp_path, rng))), 12)
+              for name, rng in (("a", (90.0, 270.0)), ("b", (270.0, 450.0)))}
+    assert not np.array_equal(servos["a"], servos["b"])
+    builds = []
+    real_build = primitives.build_tables
+
+    def counting_build(servo):
+        builds.append(next(n for n, s in servos.items() if np.array_equal(s, servo)))
+        return real_build(servo)
+
+    monkeypatch.setattr(primitives, "build_tables", counting_build)
+    first = {}
+    for name in ("a", "b", "a", "b", "a"):  # every process's in-memory cache is new
+        lat = _lattice(servos[name])
+        if name in first:
+            _same(first[name], lat)  # the hit is what was built
+        else:
+            first[name] = lat
+    assert builds == ["a", "b"]  # each built once, every later use a hit
+    assert len(list(cache.glob("lattice-*.npz"))) == 2
+
+
+def _demo(key: str, build=None):
+    value = int(key[0], 16)
+    return table_cache.load_or_build(
+        "demo", key, build or (lambda: {"a": np.full(3, value)}))
+
+
+def _demo_keys(cache) -> set:
+    return {p.name for p in cache.glob("demo-*.npz")}
+
+
+def test_the_bound_keeps_the_most_recently_used_files(cache):
+    keys = [f"{i:x}" * 64 for i in range(7)]
+    names = [table_cache.cache_path("demo", k).name for k in keys]
+    bound = table_cache.MAX_FILES
+    assert bound >= 2
+    for i in range(bound):
+        _demo(keys[i])
+    assert _demo_keys(cache) == set(names[:bound])
+    # a hit: read, not built, and now the most recently used
+    assert np.array_equal(_demo(keys[0], lambda: pytest.fail("rebuilt"))["a"], np.zeros(3))
+    _demo(keys[bound])  # one past the bound: the least recently used one (keys[1]) goes
+    assert _demo_keys(cache) == {names[0], *names[2:bound + 1]}
+    _demo(keys[bound + 1])  # then keys[2]
+    assert _demo_keys(cache) == {names[0], *names[3:bound + 2]}
+    built = []
+    _demo(keys[1], lambda: built.append(1) or {"a": np.ones(3)})  # pruned: built again
+    assert built == [1] and len(_demo_keys(cache)) == bound
+
+
+def test_the_bound_must_be_a_whole_number_of_at_least_one(cache):
+    for keep in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="keep must be a whole number >= 1"):
+            table_cache.load_or_build("demo", "ab" * 32, lambda: {"a": np.arange(3)}, keep)
+    assert not cache.exists()  # refused before anything was built or written

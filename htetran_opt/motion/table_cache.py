@@ -9,9 +9,12 @@ of its arrays; a file that cannot be read, holds another key or whose arrays do 
 digest is rebuilt with a one-line warning (log ``htetran_opt.motion.table_cache``). Files are
 written to a temporary name and renamed, so a reader never sees half a file; a cache folder
 that cannot be created or written is skipped (the tables are built in every process then).
-Writing a table's file removes that table's files of other keys in the folder (only files
-named as the cache names them), so edits do not pile up stale files; tables of two robots
-(other servo angles, so other keys) then replace each other's file.
+
+A table keeps up to :data:`MAX_FILES` files, one per key (e.g. robots with other servo
+angles), the most recently used ones: a hit sets its file's modification time to now, and
+writing a file removes that table's files beyond the bound, least recently used first (only
+files named as the cache names them). So a user who alternates a few robots builds each
+table once, and files of keys that edits made stale are pushed out, never piling up.
 
 The folder: ``HTETRAN_OPT_CACHE_DIR`` if set and not empty, else ``~/.cache/htetran-opt``.
 """
@@ -24,6 +27,7 @@ import logging
 import os
 import re
 import tempfile
+import time
 import zipfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -34,6 +38,8 @@ log = logging.getLogger(__name__)
 
 #: Bumped whenever what a file holds or how it is laid out changes.
 FORMAT_VERSION = 1
+#: Files kept per table (one per key): the most recently used ones.
+MAX_FILES = 4
 ENV_VAR = "HTETRAN_OPT_CACHE_DIR"
 _META = "__key__"
 _DIGEST = "__digest__"
@@ -71,20 +77,36 @@ def cache_path(name: str, key: str) -> Path:
     return cache_dir() / f"{name}-{key[:24]}.npz"
 
 
-def load_or_build(name: str, key: str,
-                  build: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+def load_or_build(name: str, key: str, build: Callable[[], dict[str, np.ndarray]],
+                  keep: int = MAX_FILES) -> dict[str, np.ndarray]:
     """The arrays of table ``name`` with key ``key``: from the cache file when it is sound,
-    else ``build()``, then written to the cache (when the folder can be written)."""
+    else ``build()``, then written to the cache (when the folder can be written) and the
+    table's files beyond the ``keep`` most recently used removed."""
+    if isinstance(keep, bool) or not isinstance(keep, int) or keep < 1:
+        raise ValueError(f"table cache: keep must be a whole number >= 1, got {keep!r}")
     path = cache_path(name, key)
     if path.exists():
         got, why = _read(path, key)
         if got is not None:
+            _touch(path)  # the most recently used file now
             return got
         log.warning("%s: %s; rebuilding the %s tables", path, why, name)
     arrays = {k: np.asarray(v) for k, v in build().items()}
     if _write(path, key, arrays):
-        _prune(name, path)
+        _touch(path)
+        _prune(name, path, keep)
     return arrays
+
+
+def _touch(path: Path) -> None:
+    """Mark ``path`` used now (its modification time, to the nanosecond the clock gives: the
+    file system's own stamp of a write can be a few ms coarse); a folder that cannot be
+    written leaves the order of the writes."""
+    now = time.time_ns()
+    try:
+        os.utime(path, ns=(now, now))
+    except OSError as exc:
+        log.debug("%s: use not recorded (%s)", path, exc)
 
 
 def _read(path: Path, key: str):
@@ -127,26 +149,34 @@ def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> bool:
                 pass
 
 
-def _prune(name: str, kept: Path) -> None:
-    """Remove the other files of table ``name`` beside ``kept`` (just written): files of
-    other keys, left by earlier sources or parameters. Only regular files named exactly as
-    :func:`cache_path` names them (``<name>-<24 hex>.npz``) are removed, nothing else."""
+def _prune(name: str, kept: Path, keep: int) -> None:
+    """Keep ``kept`` (just written) and the ``keep - 1`` most recently used other files of
+    table ``name`` (latest modification time first, then name); remove the rest. Only regular
+    files named exactly as :func:`cache_path` names them (``<name>-<24 hex>.npz``) count and
+    are removed, nothing else."""
     pattern = re.compile(re.escape(name) + r"-[0-9a-f]{24}\.npz")
     try:
         entries = list(kept.parent.iterdir())
     except OSError:
         return
+    others = []
     for entry in entries:
         if entry.name == kept.name or not pattern.fullmatch(entry.name):
             continue
         try:
             if entry.is_symlink() or not entry.is_file():
                 continue
+            others.append((entry.stat().st_mtime_ns, entry.name, entry))
+        except OSError:  # gone meanwhile (another process pruned it)
+            continue
+    others.sort(reverse=True)
+    for _, _, entry in others[keep - 1:]:
+        try:
             entry.unlink()
-            log.debug("%s: removed (another key of the %s tables)", entry, name)
+            log.debug("%s: removed (the %s tables keep %d files)", entry, name, keep)
         except OSError as exc:
             log.debug("%s: not removed (%s)", entry, exc)
 
 
-__all__ = ["ENV_VAR", "FORMAT_VERSION", "arrays_digest", "cache_dir", "cache_path",
+__all__ = ["ENV_VAR", "FORMAT_VERSION", "MAX_FILES", "arrays_digest", "cache_dir", "cache_path",
            "load_or_build", "table_key"]
