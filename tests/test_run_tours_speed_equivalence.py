@@ -22,6 +22,7 @@ from htetran_opt.planning.run_tours import (
     _assemble,
     _candidates,
     _pieces,
+    _pieces_at,
     refine,
 )
 
@@ -180,3 +181,65 @@ def test_a_move_without_a_finite_price_values_every_candidate_exactly(region):
     assert np.isinf(exact).any() and np.isfinite(exact).any()
     k, row, val = v.best_neighbour(t)
     assert k == int(np.argmin(exact)) and val == exact[k] and np.isfinite(val)
+
+
+def test_pieces_at_rows_are_the_pieces_of_those_rows():
+    for n in (4, 5, 9, 23):
+        pieces, rev = _pieces(n)
+        rows = np.arange(len(pieces))
+        assert np.array_equal(_pieces_at(n, rows)[0], pieces)
+        pick = rows[::3][::-1]
+        got, got_rev = _pieces_at(n, pick)
+        assert np.array_equal(got, pieces[pick]) and np.array_equal(got_rev, rev[pick])
+
+
+def _near_reference(v: RunValue, order, k) -> list[int]:
+    """The rows of _candidates(order) with a new move between a tile and one of its k
+    nearest, found by comparing each candidate's moves with the tour's."""
+    order = list(order)
+    near = v.neighbours(k)
+
+    def moves(t):
+        m = list(zip(t[:-1], t[1:], strict=True))
+        return set(m + [(t[-1], t[0])] if v.closed else m)
+
+    old = moves(order)
+    out = []
+    for row, cand in enumerate(_candidates(np.array(order))):
+        new = moves(list(cand)) - old
+        if any(b in near[a] or a in near[b] for a, b in new):
+            out.append(row)
+    return out
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_near_rows_have_a_new_move_to_a_near_tile(region, closed):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, closed)
+    n = len(sub)
+    t = _tours(n, 1, 17)[0]
+    assert np.array_equal(v.near_rows(t, n - 1), np.arange(len(_candidates(t))))
+    rows = v.near_rows(t, 3)
+    assert 0 < len(rows) < len(_candidates(t)) and np.all(np.diff(rows) > 0)
+    # each near row puts a near tile next to a moved end; rows without one are not there
+    assert set(rows.tolist()) <= set(_near_reference(v, t, 3))
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_best_neighbour_of_near_rows(region, closed):
+    cost, sub, pricing, objective = region
+    v = RunValue(cost, sub, pricing, objective, closed)
+    n = len(sub)
+    for t in _tours(n, 4, 19):
+        # every neighbour: the dense answer, to the bit
+        assert _same(v.best_neighbour(t, neighbours=n - 1), v.best_neighbour(t))
+        rows = v.near_rows(t, 4)
+        cand = _candidates(t)[rows]
+        exact = v(cand)
+        k, row, val = v.best_neighbour(t, neighbours=4)
+        assert k == rows[int(np.argmin(exact))] and val == exact.min()
+        assert np.array_equal(row, cand[int(np.argmin(exact))])
+
+
+def _same(a, b) -> bool:
+    return a[0] == b[0] and np.array_equal(a[1], b[1]) and a[2] == b[2]

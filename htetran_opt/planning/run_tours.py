@@ -35,6 +35,11 @@ from htetran_opt.planning.objectives import _prices, combine
 MAX_TILES = 150
 #: Improving steps at most (each values every candidate at once).
 MAX_STEPS = 200
+#: Regions up to this many tiles value every candidate of a step; larger ones only those
+#: with a new move to one of the NEIGHBOURS nearest tiles (:meth:`RunValue.near_rows`).
+DENSE_TILES = 150
+#: The nearest tiles (by the stop prices both ways) a larger region's candidates move to.
+NEIGHBOURS = 8
 #: Directions closer than this (sine of the angle) count as one line, as in trajectories.runs.
 COLLINEAR_SIN = 1e-9
 #: Exact valuations work on at most this many tour moves at once (bounds their memory).
@@ -52,6 +57,7 @@ class RunValue:
         n = len(sub)
         self.n, self.closed, self.xy = n, closed, np.asarray(sub.xy, dtype=float)
         self.pricing, self.objective = pricing, objective
+        self._near = None
         src, dst = np.repeat(np.arange(n), n), np.tile(np.arange(n), n)
         turn = np.abs(wrap_angle(sub.heading[dst] - sub.heading[src]))
         pure = (sub.morph[src] == sub.morph[dst]) & (turn < 1e-9) & (src != dst)
@@ -138,31 +144,91 @@ class RunValue:
         row_of_run = np.nonzero(in_run)[0][first]
         return value - np.bincount(row_of_run, weights=apart_sum - one, minlength=m)
 
-    def best_neighbour(self, order: np.ndarray) -> tuple[int, np.ndarray, float]:
+    def best_neighbour(self, order: np.ndarray, neighbours: int | None = None
+                       ) -> tuple[int, np.ndarray, float]:
         """The best 2-opt / or-opt neighbour of ``order``: its row in :func:`_candidates`
         (the first of equal values), the tour and its exact value -- as the argmin of this
-        object over every candidate, without valuing every candidate exactly."""
+        object over every candidate, without valuing every candidate exactly. Regions above
+        DENSE_TILES tiles, or any given ``neighbours``: the best of the candidates
+        :meth:`near_rows` gives for that many neighbours (default NEIGHBOURS)."""
         order = np.asarray(order, dtype=np.int64)
         if order.ndim != 1 or order.size != self.n or order.size < 4:
             raise ValueError(f"best_neighbour needs one tour of all {self.n} tiles (at least 4),"
                              f" got shape {order.shape}")
-        pieces, rev = _pieces(order.size)
+        if self.n <= DENSE_TILES and neighbours is None:
+            pieces, rev = _pieces(order.size)
+            rows, entries = None, None
+        else:
+            rows = self.near_rows(order, NEIGHBOURS if neighbours is None else neighbours)
+            pieces, rev = _pieces_at(order.size, rows)
+            entries = True
         if np.isfinite(self.scale):
-            approx = self._approx(order, pieces, rev)
+            approx = self._approx(order, pieces, rev, sparse=entries is not None)
             near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
         else:  # a price without a size to round against: every candidate exactly
             near = np.arange(len(pieces))
-        rows = _assemble(order, pieces[near], rev[near])
-        exact = self(rows)
+        tours = _assemble(order, pieces[near], rev[near])
+        exact = self(tours)
         k = int(np.argmin(exact))
-        return int(near[k]), rows[k], float(exact[k])
+        row = int(near[k]) if rows is None else int(rows[near[k]])
+        return row, tours[k], float(exact[k])
 
-    def _approx(self, o: np.ndarray, pieces: np.ndarray, rev: np.ndarray) -> np.ndarray:
+    def neighbours(self, k: int) -> np.ndarray:
+        """(n, k): per tile the k others nearest by the stop prices both ways (their sum;
+        ties by index)."""
+        k = min(k, self.n - 1)
+        if self._near is None or self._near.shape[1] < k:
+            both = self.stop + self.stop.T
+            np.fill_diagonal(both, np.inf)
+            self._near = np.argsort(both, axis=1, kind="stable")[:, :max(k, 1)]
+        return self._near[:, :k]
+
+    def near_rows(self, order: np.ndarray, k: int) -> np.ndarray:
+        """The rows (ascending, numbered as in :func:`_candidates`) of ``order``'s candidates
+        with a new move from or to one of a tile's k nearest (:meth:`neighbours`): a 2-opt
+        whose new move from the piece before or from the reversed piece goes to one, an
+        or-opt whose segment is put after one or before one. k >= n - 1: every row."""
+        o = np.asarray(order, dtype=np.int64)
+        n = o.size
+        near = self.neighbours(k)
+        pos = np.empty(n, dtype=np.int64)
+        pos[o] = np.arange(n)
+        pos_next = pos.copy()  # the position a tile follows at: the first tile closes a tour
+        pos_next[o[0]] = n if self.closed else -1
+        sizes = _block_sizes(n)
+        base = np.concatenate([[0], np.cumsum(sizes)])
+        rows = []
+        i = np.arange(1, n)[:, None]
+        for j in (pos[near[o[i[:, 0] - 1]]], pos_next[near[o[i[:, 0]]]] - 1):
+            ok = (j > i) & (j <= n - 1)
+            ii, jj = np.broadcast_to(i, j.shape)[ok], j[ok]
+            rows.append((ii - 1) * (n - 1) - (ii - 1) * ii // 2 + (jj - ii - 1))
+        for b, (size, rv) in enumerate(_OR_OPT, start=1):
+            i = np.arange(1, n - size + 1)[:, None]
+            first, last = (o[i + size - 1], o[i]) if rv else (o[i], o[i + size - 1])
+            for kk in (pos[near[first[:, 0]]], pos_next[near[last[:, 0]]] - 1):
+                ok = (kk >= i + size) | ((kk >= 0) & (kk < i - 1))
+                ii, kk = np.broadcast_to(i, kk.shape)[ok], kk[ok]
+                rows.append(base[b] + (ii - 1) * (n - size - 1)
+                            + np.where(kk < ii - 1, kk, kk - size - 1))
+        return np.unique(np.concatenate(rows))
+
+    def _approx(self, o: np.ndarray, pieces: np.ndarray, rev: np.ndarray,
+                sparse: bool = False) -> np.ndarray:
         """The value of every candidate (``pieces`` of ``o``) from ``o``'s prefix sums: each
-        move priced apart (stop - apart) plus every run, single moves included, as one."""
+        move priced apart (stop - apart) plus every run, single moves included, as one.
+        Not ``sparse``: ``pieces`` are every candidate (:func:`_pieces`), read from the whole
+        piece table; ``sparse``: any of them, from the table of the pieces they use."""
         n, m = o.size, len(pieces)
-        tab = self._piece_table(o)
-        where = _piece_index(n)  # (4, m) entries of the table
+        if sparse:
+            index = _index_of(n, pieces, rev)
+            used = np.unique(index)
+            used = used[used < 2 * n * n]
+            tab = self._piece_table(o, used)
+            where = np.searchsorted(used, index)  # no piece: the table's last entry
+        else:
+            tab = self._piece_table(o)
+            where = _piece_index(n)  # (4, m) entries of the table
         straight, length, rest = (x.ravel() for x in (self.straight, self.length, self.rest))
         value = np.zeros(m)
         closing_len, closing_who = [], []  # runs closed: their lengths and candidates
@@ -225,22 +291,36 @@ class RunValue:
         who = np.concatenate(closing_who)
         return value + np.bincount(who, weights=self._one(lengths), minlength=m)
 
-    def _piece_table(self, o: np.ndarray) -> dict:
+    def _piece_table(self, o: np.ndarray, entries: np.ndarray | None = None) -> dict:
         """Per piece of ``o`` (driven forwards or backwards, first and last position): its
         tiles and moves, the sum of its moves priced apart, its runs (the first and the last
         maybe cut by the piece's ends) -- entries as :func:`_piece_index` numbers them, the
-        last one no piece."""
+        last one no piece. ``entries`` (ascending, below 2 n^2): only those, in that order
+        (then the no-piece entry); None: every one."""
+        n = o.size
+        pre = self._prefix(o)
+        if entries is None:
+            p, q = np.arange(n)[:, None], np.arange(n)[None, :]
+            parts = [self._piece_fields(o, pre, p, q, backwards, (n, n))
+                     for backwards in (False, True)]
+        else:
+            back = entries >= n * n
+            p, q = (entries // n) % n, entries % n
+            parts = [self._piece_fields(o, pre, p[back == b], q[back == b], b, None)
+                     for b in (False, True)]
+        table = {}
+        for key in parts[0]:
+            nothing = np.zeros(1, dtype=parts[0][key].dtype)
+            table[key] = np.concatenate([parts[0][key], parts[1][key], nothing])
+        return table
+
+    def _prefix(self, o: np.ndarray) -> dict:
+        """The prefix sums of tour ``o`` the piece fields are read from (both ways round)."""
         n = o.size
         fa, fb = o[:-1], o[1:]
         zero = np.zeros(1)
         pl = np.concatenate([zero, np.cumsum(self.length[fa, fb])])
-        p, q = np.arange(n)[:, None], np.arange(n)[None, :]
-        pc, qc = np.broadcast_to(p, (n, n)), np.clip(q - 1, p, n - 2)  # moves pc .. qc
-        pc = np.minimum(pc, n - 2)
-        inner = q > p
-        total = pl[qc + 1] - pl[pc]
-        out = {k: [] for k in ("has", "inner", "whole", "first", "second", "before_last",
-                               "last", "rest", "total", "first_len", "mid", "last_len")}
+        pre = {"pl": pl}
         for backwards in (False, True):
             a, b = (fb, fa) if backwards else (fa, fb)
             rest = np.concatenate([zero, np.cumsum(self.rest[a, b])])
@@ -251,42 +331,106 @@ class RunValue:
             st = np.flatnonzero(start)
             en = np.concatenate([st[1:] - 1, [n - 2]])
             pr = np.concatenate([zero, np.cumsum(self._one(pl[en + 1] - pl[st]))])
-            if backwards:  # driven from qc down to pc: runs rid[qc] down to rid[pc]
-                r1, r2 = rid[qc], rid[pc]
-                first_len = pl[qc + 1] - pl[np.maximum(st[r1], pc)]
-                last_len = pl[np.minimum(en[r2], qc) + 1] - pl[pc]
-                mid = pr[r1] - pr[np.minimum(r2 + 1, r1)]
-                tiles = (o[q], o[np.maximum(q - 1, 0)], o[np.minimum(p + 1, n - 1)], o[p])
-            else:
-                r1, r2 = rid[pc], rid[qc]
-                first_len = pl[np.minimum(en[r1], qc) + 1] - pl[pc]
-                last_len = pl[qc + 1] - pl[np.maximum(st[r2], pc)]
-                mid = pr[r2] - pr[np.minimum(r1 + 1, r2)]
-                tiles = (o[p], o[np.minimum(p + 1, n - 1)], o[np.maximum(q - 1, 0)], o[q])
-            fields = dict(has=q >= p, inner=inner, whole=r1 == r2, rest=rest[qc + 1] - rest[pc],
-                          total=total, first_len=first_len, mid=mid, last_len=last_len)
-            fields.update(zip(("first", "second", "before_last", "last"), tiles, strict=True))
-            for key, val in fields.items():
-                val = np.broadcast_to(val, (n, n))
-                if key in ("rest", "mid"):
-                    val = np.where(inner, val, 0.0)
-                out[key].append(val.ravel())
-        table = {}
-        for key, parts in out.items():
-            nothing = np.zeros(1, dtype=parts[0].dtype)
-            table[key] = np.concatenate([*parts, nothing])
-        return table
+            pre[backwards] = (rest, rid, st, en, pr)
+        return pre
+
+    @staticmethod
+    def _piece_fields(o, pre, p, q, backwards: bool, shape) -> dict:
+        """The fields of the pieces from position ``p`` to ``q`` (broadcast; raveled from
+        ``shape`` when given) driven ``backwards`` or not, elementwise."""
+        n = o.size
+        pl = pre["pl"]
+        rest, rid, st, en, pr = pre[backwards]
+        pc = np.minimum(np.broadcast_to(p, np.broadcast_shapes(np.shape(p), np.shape(q))),
+                        n - 2)
+        qc = np.clip(q - 1, p, n - 2)  # moves pc .. qc
+        inner = q > p
+        total = pl[qc + 1] - pl[pc]
+        if backwards:  # driven from qc down to pc: runs rid[qc] down to rid[pc]
+            r1, r2 = rid[qc], rid[pc]
+            first_len = pl[qc + 1] - pl[np.maximum(st[r1], pc)]
+            last_len = pl[np.minimum(en[r2], qc) + 1] - pl[pc]
+            mid = pr[r1] - pr[np.minimum(r2 + 1, r1)]
+            tiles = (o[q], o[np.maximum(q - 1, 0)], o[np.minimum(p + 1, n - 1)], o[p])
+        else:
+            r1, r2 = rid[pc], rid[qc]
+            first_len = pl[np.minimum(en[r1], qc) + 1] - pl[pc]
+            last_len = pl[qc + 1] - pl[np.maximum(st[r2], pc)]
+            mid = pr[r2] - pr[np.minimum(r1 + 1, r2)]
+            tiles = (o[p], o[np.minimum(p + 1, n - 1)], o[np.maximum(q - 1, 0)], o[q])
+        fields = dict(has=q >= p, inner=inner, whole=r1 == r2, rest=rest[qc + 1] - rest[pc],
+                      total=total, first_len=first_len, mid=mid, last_len=last_len)
+        fields.update(zip(("first", "second", "before_last", "last"), tiles, strict=True))
+        out = {}
+        for key in ("has", "inner", "whole", "first", "second", "before_last", "last", "rest",
+                    "total", "first_len", "mid", "last_len"):
+            val = fields[key]
+            if shape is not None:
+                val = np.broadcast_to(val, shape)
+            if key in ("rest", "mid"):
+                val = np.where(inner, val, 0.0)
+            out[key] = val.ravel()
+        return out
 
 
 @lru_cache(maxsize=4)
 def _piece_index(n: int) -> np.ndarray:
     """(4, m): the entry of each candidate's pieces in :meth:`RunValue._piece_table`."""
-    pieces, rev = _pieces(n)
-    p, q = pieces[..., 0], pieces[..., 1]
-    index = np.where(p <= q, (rev * n + np.minimum(p, n - 1)) * n + q, 2 * n * n)
-    index = np.ascontiguousarray(index.T)
+    index = _index_of(n, *_pieces(n))
     index.setflags(write=False)
     return index
+
+
+def _index_of(n: int, pieces: np.ndarray, rev: np.ndarray) -> np.ndarray:
+    """(4, m): the piece table's entry of each of the candidates' ``pieces``."""
+    p, q = pieces[..., 0], pieces[..., 1]
+    index = np.where(p <= q, (rev * n + np.minimum(p, n - 1)) * n + q, 2 * n * n)
+    return np.ascontiguousarray(index.T)
+
+
+#: The or-opt moves, in the order of their rows: segment size, reversed.
+_OR_OPT = ((1, False), (2, False), (2, True), (3, False), (3, True))
+
+
+def _block_sizes(n: int) -> list[int]:
+    """How many rows of :func:`_candidates` the 2-opt moves and each or-opt move take."""
+    return [(n - 1) * (n - 2) // 2] + [max(n - s, 0) * max(n - s - 1, 0) for s, _ in _OR_OPT]
+
+
+def _pieces_at(n: int, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``pieces`` and ``rev`` as :func:`_pieces` gives them, for its ``rows`` only."""
+    rows = np.asarray(rows, dtype=np.int64)
+    base = np.cumsum([0, *_block_sizes(n)])
+    block = np.searchsorted(base, rows, side="right") - 1
+    pieces = np.empty((rows.size, 4, 2), dtype=np.int64)
+    rev = np.zeros((rows.size, 4), dtype=bool)
+    at = block == 0  # 2-opt: reverse positions i..j
+    r = rows[at]
+    first = np.arange(1, n - 1)
+    first = (first - 1) * (n - 1) - (first - 1) * first // 2  # the first row of each i
+    i = np.searchsorted(first, r, side="right")
+    j = r - first[i - 1] + i + 1
+    none = np.full(i.size, n)
+    pieces[at] = np.stack([np.stack([0 * i, i - 1], 1), np.stack([i, j], 1),
+                           np.stack([j + 1, none - 1], 1), np.stack([none, none - 1], 1)], 1)
+    rev[at, 1] = True
+    for b, (s, rv) in enumerate(_OR_OPT, start=1):
+        at = block == b
+        r = rows[at] - base[b]
+        ii = r // max(n - s - 1, 1) + 1
+        t = r % max(n - s - 1, 1)
+        kk = np.where(t < ii - 1, t, t + s + 1)
+        fwd = kk >= ii + s
+        zero, end = 0 * ii, np.full(ii.size, n - 1)
+        seg = np.stack([ii, ii + s - 1], 1)
+        ahead = np.stack([np.stack([zero, ii - 1], 1), np.stack([ii + s, kk], 1), seg,
+                          np.stack([kk + 1, end], 1)], 1)
+        behind = np.stack([np.stack([zero, kk], 1), seg, np.stack([kk + 1, ii - 1], 1),
+                           np.stack([ii + s, end], 1)], 1)
+        pieces[at] = np.where(fwd[:, None, None], ahead, behind)
+        rev[at, 2] = rv & fwd
+        rev[at, 1] = rv & ~fwd
+    return pieces, rev
 
 
 @lru_cache(maxsize=4)
