@@ -14,7 +14,7 @@ from htetran_opt.model.robot import load_robot
 from htetran_opt.motion.audit import triangle_depth, wedge_triangles
 from htetran_opt.motion.moves import MoveGraph
 from htetran_opt.motion.sweep import part_hulls
-from htetran_opt.planning.move_costs import MovePricer, TileNodes
+from htetran_opt.planning.move_costs import SEARCH_FACTOR, SEARCH_SLACK, MovePricer, TileNodes
 from htetran_opt.planning.travel import nearest
 from htetran_opt.tiling import tile
 from htetran_opt.tiling.waypoints import tiles_from_tiling
@@ -302,3 +302,36 @@ def test_straightened_runs_take_the_farthest_clear_drive(office, monkeypatch):
             assert (p.kind, p.morph_from, p.morph_to) == (w.kind, w.morph_from, w.morph_to)
             assert np.array_equal(p.q_from, w.q_from) and np.array_equal(p.q_to, w.q_to)
     assert sum(len(p) - len(q) for p, q in zip(raw, out, strict=True)) > 0  # some joined
+
+
+def test_searched_together_as_one_at_a_time(office, robot):
+    # search_many straightens many paths' drives in shared batches: the moves of search,
+    # pair by pair; plan_searched keeps them like plan (None where no motion is found)
+    ws, model, g, tiles, pricer = office
+    rng = np.random.default_rng(7)
+    src, dst = rng.integers(0, g.n_nodes, size=(2, 80))
+    limit = rng.uniform(5.0, 40.0, size=80)
+    limit[::4] = np.inf
+    alone = MoveGraph(ws, robot, model)  # its own memo of drive checks
+    many = g.search_many(src, dst, limit)
+    assert sum(mv is not None for mv in many) > 40
+    for s, d, lim, mv in zip(src, dst, limit, many, strict=True):
+        one = alone.search(int(s), int(d), float(lim))
+        assert (one is None) == (mv is None)
+        if one is not None:
+            assert (one.method, one.terms) == (mv.method, mv.terms)
+            assert len(one.parts) == len(mv.parts)
+            for x, y in zip(one.parts, mv.parts, strict=True):
+                assert x.kind == y.kind and np.array_equal(x.q_from, y.q_from)
+                assert np.array_equal(x.q_to, y.q_to)
+    fresh = MovePricer(g, tiles, pricer.nodes)
+    pairs = [tuple(p) for p in rng.integers(0, len(tiles), size=(30, 2)) if p[0] != p[1]]
+    got = fresh.plan_searched(pairs + pairs[:3])
+    for (i, j), mv in zip(pairs, got, strict=False):
+        if mv is not None:
+            assert fresh.plan(i, j) is mv  # kept: plan answers from its cache
+            lb = float(fresh.lower_bound([i], [j])[0])
+            want = alone.search(int(pricer.nodes.node[i]), int(pricer.nodes.node[j]),
+                                SEARCH_FACTOR * lb + SEARCH_SLACK)
+            assert want is not None and want.terms == mv.terms
+    assert got[-3:] == got[:3]

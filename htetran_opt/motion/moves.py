@@ -41,6 +41,8 @@ PIECE_CELLS = 1.0
 #: The pieces of drives are checked in rounds (pieces 0, then 1-2, 3-6, the rest), each only
 #: for the drives not found blocked yet.
 PIECE_ROUNDS = (1, 3, 7, np.inf)
+#: Memoised drive checks are made this many drives a call at most (bounded memory).
+DRIVE_BATCH = 2048
 #: Bounded searches run on the window of the map their cost limit can reach; sources are
 #: batched by blocks of this many cells a side.
 WINDOW_BLOCK = 8
@@ -301,6 +303,26 @@ class MoveGraph(DirectMoves, Clearances):
         """Shortest configuration-graph path; None when there is none. ``limit`` [kg m]: the
         path is first looked for on the window of the map that cost can reach, then on the
         whole graph."""
+        parts = self._path_parts(src_node, dst_node, limit)
+        return None if parts is None else self._finish(self._straighten(parts), "search")
+
+    def search_many(self, src_nodes, dst_nodes, limits) -> list[MovePlan | None]:
+        """:meth:`search` of many node pairs (limits per pair): the same moves, their runs of
+        drives straightened together (one batch of drive checks per step for all)."""
+        raw = [self._path_parts(int(s), int(d), float(lim))
+               for s, d, lim in zip(np.asarray(src_nodes).tolist(),
+                                    np.asarray(dst_nodes).tolist(),
+                                    np.broadcast_to(limits, np.shape(src_nodes)).tolist(),
+                                    strict=True)]
+        found = [k for k, parts in enumerate(raw) if parts is not None]
+        out: list[MovePlan | None] = [None] * len(raw)
+        for k, parts in zip(found, self._straighten_many([raw[k] for k in found]),
+                            strict=True):
+            out[k] = self._finish(parts, "search")
+        return out
+
+    def _path_parts(self, src_node: int, dst_node: int, limit: float):
+        """The parts of the shortest path (before straightening), or None (see search)."""
         nodes = None
         if np.isfinite(limit):
             o = self.node_off[src_node]
@@ -333,7 +355,7 @@ class MoveGraph(DirectMoves, Clearances):
                 parts.append(Part("spin", q0, qs, p.src // 4, p.src // 4))
                 if np.hypot(*(q1[:2] - qs[:2])) > 1e-12:
                     parts.append(Part("drive", qs, q1, p.src // 4, p.src // 4))
-        return self._finish(self._straighten(parts), "search")
+        return parts
 
     def _path(self, ids, src_node: int, dst_node: int, limit: float) -> list[int] | None:
         """Global nodes of the shortest path on the window ``ids`` (None: whole graph)."""
@@ -351,31 +373,38 @@ class MoveGraph(DirectMoves, Clearances):
 
     def _straighten(self, parts):
         """Replace runs of drives by the farthest straight drive that is clear, from the
-        run's start, then from the part after that drive's end, ... (every run of the path
-        takes its next step in one batch of drive checks)."""
-        runs, k = [], 0
-        while k < len(parts):
-            if parts[k].kind != "drive":
-                k += 1
-                continue
-            j = k
-            while j + 1 < len(parts) and parts[j + 1].kind == "drive":
-                j += 1
-            runs.append((k, j))
-            k = j + 1
+        run's start, then from the part after that drive's end, ..."""
+        return self._straighten_many([parts])[0]
+
+    def _straighten_many(self, paths):
+        """:meth:`_straighten` of several paths' parts: every unfinished run of drives of
+        every path takes its next step in one batch of drive checks."""
+        runs = []  # (path, first part, last part) of each run of drives
+        for n, parts in enumerate(paths):
+            k = 0
+            while k < len(parts):
+                if parts[k].kind != "drive":
+                    k += 1
+                    continue
+                j = k
+                while j + 1 < len(parts) and parts[j + 1].kind == "drive":
+                    j += 1
+                runs.append((n, k, j))
+                k = j + 1
         steps: list[list[tuple[int, int]]] = [[] for _ in runs]
-        at = {r: i for r, (i, _) in enumerate(runs)}  # each unfinished run's next start
+        at = {r: i for r, (_, i, _) in enumerate(runs)}  # each unfinished run's next start
         while at:
             starts, ends = [], []
             for r, i in at.items():
-                es = range(runs[r][1], i, -1)
-                starts += [parts[i].q_from] * len(es)
-                ends += [parts[e].q_to for e in es]
+                n, _, j = runs[r]
+                es = range(j, i, -1)
+                starts += [paths[n][i].q_from] * len(es)
+                ends += [paths[n][e].q_to for e in es]
             clear = (self._drives_clear_memo(np.array(starts), np.array(ends)).tolist()
                      if ends else [])
             pos, nxt = 0, {}
             for r, i in at.items():
-                j = runs[r][1]
+                j = runs[r][2]
                 e = i  # one primitive: always clear
                 for c, ok in zip(range(j, i, -1), clear[pos:pos + j - i], strict=True):
                     if ok:  # the farthest clear end (clearance is not monotone in e)
@@ -386,17 +415,20 @@ class MoveGraph(DirectMoves, Clearances):
                 if e < j:
                     nxt[r] = e + 1
             at = nxt
-        out, k, r = [], 0, 0
-        while k < len(parts):
-            if r < len(runs) and k == runs[r][0]:
+        out = [[] for _ in paths]
+        by_start = {(n, i): r for r, (n, i, _) in enumerate(runs)}
+        for n, parts in enumerate(paths):
+            k = 0
+            while k < len(parts):
+                r = by_start.get((n, k))
+                if r is None:
+                    out[n].append(parts[k])
+                    k += 1
+                    continue
                 for i, e in steps[r]:
-                    out.append(Part("drive", parts[i].q_from, parts[e].q_to,
-                                    parts[i].morph_from, parts[i].morph_to))
-                k = runs[r][1] + 1
-                r += 1
-            else:
-                out.append(parts[k])
-                k += 1
+                    out[n].append(Part("drive", parts[i].q_from, parts[e].q_to,
+                                       parts[i].morph_from, parts[i].morph_to))
+                k = runs[r][2] + 1
         return out
 
     def _drives_clear_memo(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
@@ -409,8 +441,9 @@ class MoveGraph(DirectMoves, Clearances):
         keys = [a.tobytes() + b.tobytes() for a, b in zip(q_from, q_to, strict=True)]
         got = [memo.get(k) for k in keys]
         todo = [k for k, g in enumerate(got) if g is None]
-        if todo:
-            for k, ok in zip(todo, self.drives_clear(q_from[todo], q_to[todo]).tolist(),
+        for lo in range(0, len(todo), DRIVE_BATCH):
+            part = todo[lo:lo + DRIVE_BATCH]
+            for k, ok in zip(part, self.drives_clear(q_from[part], q_to[part]).tolist(),
                              strict=True):
                 memo[keys[k]] = got[k] = ok
         return np.array(got, dtype=bool)

@@ -67,12 +67,23 @@ class MovePricing:
 
     def drive(self, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Time and energy of straight rest-to-rest drives of ``length`` [m]."""
-        d = np.asarray(length, dtype=float)
-        d = np.where(np.abs(d) <= 1e-12, 0.0, np.abs(d))
+        shape = np.shape(length)
+        d = np.abs(np.asarray(length, dtype=float)).reshape(-1)
+        d[d <= 1e-12] = 0.0
         t, w, a2 = rest_to_rest(d, *self.limits.planar.as_tuple())
         c = self.coef[0, 0, 0]  # the planar loads do not depend on the shapes
-        e = c[0] * d + c[1] * 0.5 * w * w + c[2] * a2 + c[4] * np.where(d > 0.0, t, 0.0)
-        return t, e
+        # c0 d + c1 / 2 w^2 + c2 a2 + c4 t (t where d > 0), summed term by term in that
+        # order, in place (tour re-ordering prices long arrays of drives)
+        e = c[0] * d
+        term = (c[1] * 0.5) * w
+        term *= w
+        e += term
+        np.multiply(c[2], a2, out=term)
+        e += term
+        np.multiply(c[4], t, out=term)
+        term[~(d > 0.0)] = c[4] * 0.0
+        e += term
+        return t.reshape(shape), e.reshape(shape)
 
     def passing(self, length: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Time and energy of driving ``length`` [m] at full speed without stopping: the part

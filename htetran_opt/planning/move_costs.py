@@ -162,6 +162,27 @@ class MovePricer:
         cost = np.maximum(self.near_costs(a, nb.ravel()), self.lower_bound(a, nb.ravel()))
         return nb, cost.reshape(nb.shape)
 
+    def plan_searched(self, pairs) -> list[MovePlan | None]:
+        """:meth:`plan` of many moves that no direct move joins (known already), searched
+        together (:meth:`MoveGraph.search_many`); None where no motion is found."""
+        pairs = [(int(i), int(j)) for i, j in pairs]
+        out: list[MovePlan | None] = [self._cache.get(key) for key in pairs]
+        todo: dict[tuple[int, int], list[int]] = {}
+        for k, key in enumerate(pairs):
+            if out[k] is None:
+                todo.setdefault(key, []).append(k)
+        if todo:
+            a, b = (np.array(v, dtype=np.int64) for v in zip(*todo, strict=True))
+            n = self.nodes
+            limit = SEARCH_FACTOR * self.lower_bound(a, b) + SEARCH_SLACK
+            for key, mv in zip(todo, self.g.search_many(n.node[a], n.node[b], limit),
+                               strict=True):
+                if mv is not None:
+                    self._cache[key] = mv
+                for k in todo[key]:
+                    out[k] = mv
+        return out
+
     def plan(self, i: int, j: int, direct: bool = True) -> MovePlan:
         """The move i -> j exactly: direct if clear, else the lattice search (unbounded).
         ``direct`` False: no direct move is clear (known already), search at once."""

@@ -154,6 +154,24 @@ class SharedPricer(MovePricer):
             self.shared[key] = mv
         return mv
 
+    def plan_searched(self, pairs):
+        pairs = [(int(i), int(j)) for i, j in pairs]
+        node = self.nodes.node
+        keys = [(int(node[i]), int(node[j])) for i, j in pairs]
+        out = [self.shared.get(key) for key in keys]
+        todo: dict[tuple[int, int], list[int]] = {}  # one search per node pair
+        for k, key in enumerate(keys):
+            if out[k] is None:
+                todo.setdefault(key, []).append(k)
+        if todo:
+            got = super().plan_searched([pairs[ks[0]] for ks in todo.values()])
+            for (key, ks), mv in zip(todo.items(), got, strict=True):
+                if mv is not None:
+                    self.shared[key] = mv
+                for k in ks:
+                    out[k] = mv
+        return out
+
 
 @dataclass
 class PoseCache:

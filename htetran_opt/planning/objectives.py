@@ -28,7 +28,6 @@ import weakref
 import numpy as np
 
 import solvers
-from htetran_opt.errors import HtetranError
 from htetran_opt.model.energy import EnergyModel, wrap_angle
 from htetran_opt.motion.pricing import MovePricing, parts_prices
 from htetran_opt.planning.sparse_costs import ListedPairs
@@ -167,14 +166,11 @@ def _searched(pricer, pricing: MovePricing, a: np.ndarray, b: np.ndarray):
     n = pricer.nodes
     direct = pricer.g.direct_costs(n.config[a], n.offset[a], n.config[b], n.offset[b])
     todo = np.flatnonzero(~np.isfinite(direct))[:SEARCH_PAIRS]
-    found, moves = [], []
-    for k, i in enumerate(todo.tolist()):
-        try:  # no direct move is clear (direct_costs): search at once
-            moves.append(pricer.plan(int(a[i]), int(b[i]), direct=False))
-        except HtetranError:  # unreachable: leave the pair to the planned-cost scale
-            continue
-        found.append(k)
-    t, e = planned_prices(moves, pricing, pricer.g)
+    # no direct move is clear (direct_costs): searched at once, all together; an unreachable
+    # pair (None) is left to the planned-cost scale
+    planned = pricer.plan_searched(zip(a[todo].tolist(), b[todo].tolist(), strict=True))
+    found = [k for k, mv in enumerate(planned) if mv is not None]
+    t, e = planned_prices([planned[k] for k in found], pricing, pricer.g)
     return todo[np.asarray(found, dtype=np.int64)], t, e
 
 
