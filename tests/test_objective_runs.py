@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import htetran_opt.planning.pipeline as pipeline
+import htetran_opt.planning.run_tours as run_tours
 from htetran_opt.maps.workspace import from_text
 from htetran_opt.motion.assemble import plan_motion
 from htetran_opt.motion.pricing import MovePricing
@@ -108,3 +109,32 @@ def test_a_reordered_tour_is_no_longer_called_optimal(runs_plan, robot):
     assert out.order != claimed.order
     assert out.status is Status.FEASIBLE and out.lower_bound == cost
     assert out.steps[-1]["solver"] == "runs" and "re-ordered" in out.message
+
+
+def test_a_larger_region_refines_on_its_near_candidates(runs_plan, robot, monkeypatch):
+    # the room's region valued as a region above DENSE_TILES: near candidates only
+    p, problem, _ = runs_plan
+    sub = p.tiles.take(np.flatnonzero(p.tiling.region == p.tours[0].region))
+    pricing = MovePricing.of(robot)
+    start = [0, *np.random.default_rng(3).permutation(np.arange(1, len(sub))).tolist()]
+    monkeypatch.setattr(run_tours, "DENSE_TILES", 10)
+    order, before, after = refine(start, problem.cost, sub, pricing, "time", True)
+    value = RunValue(problem.cost, sub, pricing, "time", True)
+    assert order[0] == 0 and sorted(order) == list(range(len(sub)))
+    assert after < before and after == pytest.approx(float(value(np.array(order))[0]))
+    # no near candidate is better; the same call gives the same tour
+    near = _candidates(np.array(order))[value.near_rows(np.array(order), run_tours.NEIGHBOURS)]
+    assert value(near).min() >= after - 1e-9 * after
+    assert refine(start, problem.cost, sub, pricing, "time", True)[0] == order
+
+
+def test_a_region_above_max_tiles_keeps_its_tour(runs_plan, robot, monkeypatch):
+    p, problem, _ = runs_plan
+    sub = p.tiles.take(np.flatnonzero(p.tiling.region == p.tours[0].region))
+    start = [0, *np.random.default_rng(4).permutation(np.arange(1, len(sub))).tolist()]
+    pricing = MovePricing.of(robot)
+    monkeypatch.setattr(run_tours, "MAX_TILES", len(sub) - 1)
+    order, before, after = refine(start, problem.cost, sub, pricing, "time", True)
+    assert order == start and after == before
+    monkeypatch.setattr(run_tours, "MAX_TILES", len(sub))
+    assert refine(start, problem.cost, sub, pricing, "time", True)[2] < before

@@ -20,6 +20,26 @@ only the runs at the pieces' ends change), which is exact up to rounding; then t
 candidates within a rounding margin of the best are valued exactly (:meth:`RunValue.__call__`)
 and the best of them is taken -- the same candidate, to the last bit of its value, as valuing
 every candidate exactly.
+
+A step of a region of n tiles has some 5.5 n^2 candidates. Up to DENSE_TILES (150) tiles every
+one is valued, as above. Larger regions value only the candidates with a new move from or to
+one of a tile's NEIGHBOURS (8) nearest by the stop prices both ways (:meth:`RunValue.near_rows`:
+a 2-opt whose new move out of the piece before, or out of the reversed piece, goes to one; an
+or-opt whose segment goes right after one or right before one), some 12 k n of them, from a
+piece table of only the pieces they use -- a step in O(k n) time and memory, not O(n^2); the
+best of them is taken as above (deterministic, ties to the lowest row). The O(n^2) left is
+:class:`RunValue` itself (its per-pair tables: some 120 MB at 1000 tiles). Measured on the
+nearest+oropt tour of random_room(0, N) (time, seed 0; one call, CPU; peak memory of a step):
+203 tiles 2.49 s (195 MB) -> 0.18 s (12 MB), 300 tiles 12.6 s (445 MB) -> 0.71 s (21 MB), 499
+tiles 77 s (1.24 GB) -> 1.8 s (40 MB); the same driven values at 203 and 300 tiles as with
+every candidate, 0.05 % worse at 499 (1325.15 s against 1324.44 s, from 1375.63 s); 695 tiles
+3.9 s, 1002 tiles 10.6 s (118 steps; MAX_STEPS is not reached). In the time plans of those
+rooms (default solver), now re-ordered above 150 tiles, the longest of refine's calls takes
+0.12 s of CPU at 151 tiles (34 calls), 0.25 s at 203 (26), 0.47 s at 300 (38), 1.43 s at 499
+(18) and 2.98 s at 695 (50 calls, 88 s of a 455 s plan); the driven time goes 524.6 -> 503.9 s
+(151 tiles), 584.4 -> 570.4 s (203), 1217.1 -> 1195.9 s (300), 1544.0 -> 1510.0 s (499).
+Regions above MAX_TILES are left as the solver toured them. Regions above the pipeline's
+DENSE_MAX_TILES have sparse problems, which are not re-ordered at all.
 """
 
 from __future__ import annotations
@@ -31,8 +51,9 @@ import numpy as np
 from htetran_opt.model.energy import wrap_angle
 from htetran_opt.planning.objectives import _prices, combine
 
-#: Regions above this many tiles are left as the solver toured them (candidates grow as n^2).
-MAX_TILES = 150
+#: Regions above this many tiles are left as the solver toured them: a call's time grows as
+#: n^2 (steps as n, each O(NEIGHBOURS n)), 3.9 s of CPU on a nearest+oropt tour of 695 tiles.
+MAX_TILES = 700
 #: Improving steps at most (each values every candidate at once).
 MAX_STEPS = 200
 #: Regions up to this many tiles value every candidate of a step; larger ones only those
