@@ -37,7 +37,8 @@ every candidate, 0.05 % worse at 499 (1325.15 s against 1324.44 s, from 1375.63 
 rooms (default solver), now re-ordered above 150 tiles, the longest of refine's calls takes
 0.12 s of CPU at 151 tiles (34 calls), 0.25 s at 203 (26), 0.47 s at 300 (38), 1.43 s at 499
 (18) and 2.98 s at 695 (50 calls, 88 s of a 455 s plan); the driven time goes 524.6 -> 503.9 s
-(151 tiles), 584.4 -> 570.4 s (203), 1217.1 -> 1195.9 s (300), 1544.0 -> 1510.0 s (499).
+(151 tiles), 584.4 -> 570.4 s (203), 1217.1 -> 1195.9 s (300), 1544.0 -> 1510.0 s (499),
+1933.5 -> 1893.5 s (695; the plan's CPU 382 -> 455 s).
 Regions above MAX_TILES are left as the solver toured them. Regions above the pipeline's
 DENSE_MAX_TILES have sparse problems, which are not re-ordered at all.
 """
