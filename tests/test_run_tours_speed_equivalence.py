@@ -183,14 +183,13 @@ def test_a_move_without_a_finite_price_values_every_candidate_exactly(region):
     assert k == int(np.argmin(exact)) and val == exact[k] and np.isfinite(val)
 
 
-def test_pieces_at_rows_are_the_pieces_of_those_rows():
+def test_pieces_at_rows_make_those_candidates():
     for n in (4, 5, 9, 23):
-        pieces, rev = _pieces(n)
-        rows = np.arange(len(pieces))
-        assert np.array_equal(_pieces_at(n, rows)[0], pieces)
-        pick = rows[::3][::-1]
+        order = np.arange(n) * 3 + 1
+        cand = _candidates(order)
+        pick = np.arange(len(cand))[::3][::-1]
         got, got_rev = _pieces_at(n, pick)
-        assert np.array_equal(got, pieces[pick]) and np.array_equal(got_rev, rev[pick])
+        assert np.array_equal(_assemble(order, got, got_rev), cand[pick])
 
 
 def _near_reference(v: RunValue, order, k) -> list[int]:

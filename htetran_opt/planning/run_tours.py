@@ -460,35 +460,7 @@ def _pieces(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The candidates of a tour of n tiles, in the rows of :func:`_candidates`, as four pieces
     of the tour each: ``pieces`` (m, 4, 2) first and last position (first > last: no piece;
     empty pieces come last) and ``rev`` (m, 4) whether the piece is driven backwards."""
-    out, back = [], []
-    i, j = np.triu_indices(n, k=1)
-    keep = i >= 1
-    i, j = i[keep], j[keep]
-    none = np.full(i.size, n)
-    out.append(np.stack([np.stack([0 * i, i - 1], 1), np.stack([i, j], 1),
-                         np.stack([j + 1, none - 1], 1), np.stack([none, none - 1], 1)], 1))
-    back.append(np.tile([False, True, False, False], (i.size, 1)))
-    for s in (1, 2, 3):
-        for rev in (False, True):
-            if rev and s == 1:
-                continue
-            ii, kk = np.meshgrid(np.arange(1, n - s + 1), np.arange(n), indexing="ij")
-            ii, kk = ii.ravel(), kk.ravel()
-            fwd, bwd = kk >= ii + s, kk < ii - 1
-            ok = fwd | bwd
-            ii, kk, fwd = ii[ok], kk[ok], fwd[ok]
-            zero, end = 0 * ii, np.full(ii.size, n - 1)
-            seg = np.stack([ii, ii + s - 1], 1)
-            ahead = np.stack([np.stack([zero, ii - 1], 1), np.stack([ii + s, kk], 1), seg,
-                              np.stack([kk + 1, end], 1)], 1)
-            behind = np.stack([np.stack([zero, kk], 1), seg, np.stack([kk + 1, ii - 1], 1),
-                               np.stack([ii + s, end], 1)], 1)
-            out.append(np.where(fwd[:, None, None], ahead, behind))
-            flags = np.zeros((ii.size, 4), dtype=bool)
-            flags[:, 2] = rev & fwd
-            flags[:, 1] = rev & ~fwd
-            back.append(flags)
-    pieces, rev = np.concatenate(out), np.concatenate(back)
+    pieces, rev = _pieces_at(n, np.arange(sum(_block_sizes(n))))
     pieces.setflags(write=False)
     rev.setflags(write=False)
     return pieces, rev
