@@ -199,9 +199,32 @@ def test_bad_power_values_name_the_key(tmp_path):
             load_robot(f)
 
 
+def _priced_one_at_a_time(parts, pricing, world):
+    # a move's parts priced on their own, pose by pose (how parts_price priced them before
+    # parts_prices): a swing, then a spin, then a drive make one segment; a part of an
+    # earlier kind starts the next; each segment's ends mapped to metres one pose at a time
+    from trajectories.closed_form import segment_cost
+
+    rank = {"swing": 0, "spin": 1, "drive": 2}
+    segs, last = [], -1
+    for p in parts:
+        if segs and rank[p.kind] > last:
+            segs[-1].append(p)
+        else:
+            segs.append([p])
+        last = rank[p.kind]
+    if not segs:
+        return 0.0, 0.0
+    q0 = np.array([world(s[0].q_from) for s in segs])
+    q1 = np.array([world(s[-1].q_to) for s in segs])
+    coef = np.array([pricing.coef[s[0].morph_from, s[-1].morph_to] for s in segs])
+    t, e = segment_cost(q0, q1, pricing.limits, coef)
+    return float(t.sum()), float(e.sum())
+
+
 def test_moves_priced_together_as_one_at_a_time(robot):
     # parts_prices prices many planned moves in one closed-form call, planned_prices once per
-    # move: the same figures as parts_price move by move
+    # move: the same figures as a plain loop pricing each move on its own, and parts_price
     from htetran_opt.model.energy import EnergyModel
     from htetran_opt.motion.moves import MoveGraph
     from htetran_opt.motion.pricing import parts_price, parts_prices
@@ -218,9 +241,11 @@ def test_moves_priced_together_as_one_at_a_time(robot):
             moves.append(mv)
     moves.append(moves[0])  # a move twice
     assert len({len(m.parts) for m in moves}) > 3  # moves of many lengths
-    one = np.array([parts_price(m.parts, pricing, g.world) for m in moves])
+    one = np.array([_priced_one_at_a_time(m.parts, pricing, g.world) for m in moves])
+    assert len(np.unique(one[:, 0])) > 3  # not one figure for all
     t, e = parts_prices([m.parts for m in moves], pricing, g.world)
     assert np.array_equal(t, one[:, 0]) and np.array_equal(e, one[:, 1])
+    assert [list(parts_price(m.parts, pricing, g.world)) for m in moves] == one.tolist()
     assert (t > 0).all() and (e > 0).all()
     for _ in range(2):  # priced, then looked up
         t2, e2 = planned_prices(moves, pricing, g)
