@@ -16,7 +16,8 @@ from htetran_opt import __version__  # the package imports its names on first us
 if TYPE_CHECKING:
     import argparse
 
-#: The signals a command stops on (``interrupts`` handles them once it is imported).
+#: The signals a command stops on (``interrupts`` handles them once it is imported; it
+#: imports them from here, the one definition).
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
