@@ -57,15 +57,30 @@ def test_direct_costs_direct_and_direct_known_agree(graph):
         assert one is not None and one.cost == pytest.approx(cost[i], rel=1e-12)
 
 
+class _NoSpins(MoveGraph):
+    """A graph in which no spin is clear, so built (a graph is not changed once built: its
+    direct costs and drive checks are memoised)."""
+
+    def __init__(self, ws, robot, model):
+        super().__init__(ws, robot, model)
+        self.spin_ok = {k: np.zeros_like(m) for k, m in self.spin_ok.items()}
+
+
 def test_direct_known_that_cannot_be_built_raises(robot):
+    # a direct move with quarter turns that one graph found clear is asked of a graph of the
+    # same room in which no spin is clear: an error, not None
     ws = from_text(ROOM, robot.cell_size_m, name="room")
-    g = MoveGraph(ws, robot, EnergyModel.build(robot, "paper"))
+    model = EnergyModel.build(robot, "paper")
+    g = MoveGraph(ws, robot, model)
     cs, os_, cg, og = _pairs(g)
     cost, var, quarters = g.direct_costs(cs, os_, cg, og, choice=True)
     i = int(np.flatnonzero((var >= 0) & (quarters != 0))[0])
-    g.spin_ok = {k: np.zeros_like(m) for k, m in g.spin_ok.items()}  # no spin is clear now
+    known = g.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i], int(cg[i]), og[i])
+    assert known.cost == pytest.approx(cost[i], rel=1e-12)  # built where its spin is clear
+    blocked = _NoSpins(ws, robot, model)
     with pytest.raises(RuntimeError, match="direct_known: direct-"):
-        g.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i], int(cg[i]), og[i])
+        blocked.direct_known(int(var[i]), int(quarters[i]), int(cs[i]), os_[i], int(cg[i]),
+                             og[i])
 
 
 def test_memoised_direct_costs_equal_the_computed_ones(robot, monkeypatch):

@@ -58,7 +58,12 @@ def tile_configs(blocks: np.ndarray, morph: np.ndarray, rot: np.ndarray):
 
 
 class MoveGraph(DirectMoves, Clearances):
-    """The configuration graph of one workspace, and move planning on it (cell units)."""
+    """The configuration graph of one workspace, and move planning on it (cell units).
+
+    Do not mutate a graph after construction: its clearance look-ups (``grid``, ``legal``,
+    ``prim_ok``, ``spin_ok``) are read by the memoised direct costs and drive checks
+    (``_direct_memo``, ``_drive_memo``), which would keep answering for the old ones. Build a
+    new graph for another workspace or other clearances."""
 
     def __init__(self, ws, robot, model):
         self.ws = ws
