@@ -163,17 +163,30 @@ class MovePricer:
         return nb, cost.reshape(nb.shape)
 
     def plan_searched(self, pairs) -> list[MovePlan | None]:
-        """:meth:`plan` of many moves that no direct move joins (known already), searched
-        together (:meth:`MoveGraph.search_many`); None where no motion is found."""
+        """:meth:`plan` of many moves, meant for moves that no direct move joins: those are
+        searched together (:meth:`MoveGraph.search_many`), None where no motion is found. A
+        pair that a direct move joins gets (and keeps) that move, as :meth:`plan` gives it,
+        so what is kept does not depend on which of the two was asked first."""
         pairs = [(int(i), int(j)) for i, j in pairs]
         out: list[MovePlan | None] = [self._cache.get(key) for key in pairs]
         todo: dict[tuple[int, int], list[int]] = {}
         for k, key in enumerate(pairs):
             if out[k] is None:
                 todo.setdefault(key, []).append(k)
+        n = self.nodes
+        if todo:  # the pairs a direct move joins (memoised: callers priced them already)
+            a, b = (np.array(v, dtype=np.int64) for v in zip(*todo, strict=True))
+            _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
+                                                   n.offset[b], choice=True)
+            for key, v, q in zip(list(todo), var.tolist(), quarters.tolist(), strict=True):
+                if v >= 0:
+                    i, j = key
+                    mv = self._cache[key] = self.g.direct_known(
+                        v, q, int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
+                    for k in todo.pop(key):
+                        out[k] = mv
         if todo:
             a, b = (np.array(v, dtype=np.int64) for v in zip(*todo, strict=True))
-            n = self.nodes
             limit = SEARCH_FACTOR * self.lower_bound(a, b) + SEARCH_SLACK
             for key, mv in zip(todo, self.g.search_many(n.node[a], n.node[b], limit),
                                strict=True):
