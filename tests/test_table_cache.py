@@ -3,6 +3,9 @@ with one warning, an unwritable folder only skips caching, a table keeps its mos
 files up to a bound. Every test has its own cache folder."""
 
 import logging
+import os
+import time
+import types
 
 import numpy as np
 import pytest
@@ -217,7 +220,18 @@ def _demo_keys(cache) -> set:
     return {p.name for p in cache.glob("demo-*.npz")}
 
 
-def test_the_bound_keeps_the_most_recently_used_files(cache):
+@pytest.fixture(params=["fine", "coarse"])
+def clock(request, monkeypatch):
+    """A fresh process's use record and a clock: the real one, or one so coarse (as a FAT or
+    network file system's timestamps) that every use falls in the same tick."""
+    monkeypatch.setattr(table_cache, "_uses", {})
+    if request.param == "coarse":
+        tick = time.time_ns() // 2_000_000_000 * 2_000_000_000
+        monkeypatch.setattr(table_cache, "time", types.SimpleNamespace(time_ns=lambda: tick))
+    return request.param
+
+
+def test_the_bound_keeps_the_most_recently_used_files(cache, clock):
     keys = [f"{i:x}" * 64 for i in range(7)]
     names = [table_cache.cache_path("demo", k).name for k in keys]
     bound = table_cache.MAX_FILES
@@ -234,6 +248,60 @@ def test_the_bound_keeps_the_most_recently_used_files(cache):
     built = []
     _demo(keys[1], lambda: built.append(1) or {"a": np.ones(3)})  # pruned: built again
     assert built == [1] and len(_demo_keys(cache)) == bound
+    if clock == "coarse":  # every file stamped alike: the order was this process's own
+        assert len({p.stat().st_mtime_ns for p in cache.glob("demo-*.npz")}) == 1
+
+
+def _stamp(path, seconds_ago: float) -> None:
+    t = time.time_ns() - int(seconds_ago * 1e9)
+    os.utime(path, ns=(t, t))
+
+
+def _demo_kept(key: str, keep: int, build=None):
+    value = int(key[0], 16)
+    return table_cache.load_or_build(
+        "demo", key, build or (lambda: {"a": np.full(3, value)}), keep=keep)
+
+
+@pytest.mark.parametrize("keep", [1, 2, 4])
+def test_a_file_just_hit_is_kept_whatever_its_time(cache, monkeypatch, keep):
+    """Files other processes used (stamped by a clock ahead of this one, as a network file
+    system's server can be): a hit here stamps its file older than theirs, yet the build that
+    follows keeps it (within a bound of two or more) and removes the oldest of the others."""
+    keys = [f"{i:x}" * 64 for i in range(6)]
+    paths = [table_cache.cache_path("demo", k) for k in keys]
+    for i in range(keep):  # the bound reached
+        _demo_kept(keys[i], keep)
+    for i in range(keep):
+        _stamp(paths[i], 100 - i)  # keys[0] oldest, keys[keep - 1] newest
+    monkeypatch.setattr(table_cache, "_uses", {})  # a new process: files of others only
+    behind = time.time_ns() - 200 * 10**9  # this clock is behind the one that stamped them
+    monkeypatch.setattr(table_cache, "time", types.SimpleNamespace(time_ns=lambda: behind))
+    hit = keep - 1
+    assert np.array_equal(_demo_kept(keys[hit], keep, lambda: pytest.fail("rebuilt"))["a"],
+                          np.full(3, hit))
+    assert all(paths[hit].stat().st_mtime_ns < paths[i].stat().st_mtime_ns
+               for i in range(hit))  # the hit is stamped oldest now
+    _demo_kept(keys[5], keep)  # written: one past the bound, one file goes
+    left = {p.name for p in paths if p.exists()}
+    if keep == 1:
+        assert left == {paths[5].name}  # the bound holds, the hit included
+    else:  # the hit kept; of the others the oldest stamp (keys[0]) goes
+        assert left == {paths[5].name, *(p.name for p in paths[1:keep])}
+
+
+def test_without_uses_of_its_own_a_process_goes_by_the_times(cache, monkeypatch):
+    monkeypatch.setattr(table_cache, "_uses", {})
+    keys = [f"{i:x}" * 64 for i in range(6)]
+    paths = [table_cache.cache_path("demo", k) for k in keys]
+    ages = [5, 50, 1, 20]  # not in name order
+    for i, age in enumerate(ages):
+        _demo(keys[i])
+        _stamp(paths[i], age)
+    monkeypatch.setattr(table_cache, "_uses", {})  # a new process
+    _demo(keys[5])
+    assert not paths[1].exists()  # the oldest stamp goes
+    assert all(paths[i].exists() for i in (0, 2, 3, 5))
 
 
 def test_the_bound_must_be_a_whole_number_of_at_least_one(cache):

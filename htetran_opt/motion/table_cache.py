@@ -11,10 +11,14 @@ written to a temporary name and renamed, so a reader never sees half a file; a c
 that cannot be created or written is skipped (the tables are built in every process then).
 
 A table keeps up to :data:`MAX_FILES` files, one per key (e.g. robots with other servo
-angles), the most recently used ones: a hit sets its file's modification time to now, and
-writing a file removes that table's files beyond the bound, least recently used first (only
-files named as the cache names them). So a user who alternates a few robots builds each
-table once, and files of keys that edits made stale are pushed out, never piling up.
+angles), the most recently used ones: a hit sets its file's modification time to now (to the
+nanosecond), and writing a file removes that table's files beyond the bound, least recently
+used first (only files named as the cache names them). So a user who alternates a few robots
+builds each table once, and files of keys that edits made stale are pushed out, never piling
+up. On a file system of coarse timestamps (FAT: 2 s, some network ones: 1 s) files used within
+one tick tie; the process then orders the files it used itself by its own use, and the file
+just written and the file this process used last before it are never removed (within a bound
+of 2 or more), so a hit followed by a build keeps both whatever the clock's grain.
 
 The folder: ``HTETRAN_OPT_CACHE_DIR`` if set and not empty, else ``~/.cache/htetran-opt``.
 """
@@ -22,11 +26,13 @@ The folder: ``HTETRAN_OPT_CACHE_DIR`` if set and not empty, else ``~/.cache/htet
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import logging
 import os
 import re
 import tempfile
+import threading
 import time
 import zipfile
 from collections.abc import Callable, Iterable
@@ -43,6 +49,12 @@ MAX_FILES = 4
 ENV_VAR = "HTETRAN_OPT_CACHE_DIR"
 _META = "__key__"
 _DIGEST = "__digest__"
+
+#: This process's uses of cache files (path -> a number that grows with each use): breaks ties
+#: of modification times that a coarse file system rounds together.
+_uses: dict[str, int] = {}
+_use_count = itertools.count(1)
+_use_lock = threading.Lock()
 
 
 def cache_dir() -> Path:
@@ -99,9 +111,12 @@ def load_or_build(name: str, key: str, build: Callable[[], dict[str, np.ndarray]
 
 
 def _touch(path: Path) -> None:
-    """Mark ``path`` used now (its modification time, to the nanosecond the clock gives: the
-    file system's own stamp of a write can be a few ms coarse); a folder that cannot be
-    written leaves the order of the writes."""
+    """Mark ``path`` used now: its modification time, to the nanosecond the clock gives (the
+    file system's own stamp of a write can be a few ms coarse, and the file system may round
+    this one too; a folder that cannot be written leaves the order of the writes), and this
+    process's use order (:data:`_uses`), which does not depend on the file system."""
+    with _use_lock:
+        _uses[str(path)] = next(_use_count)
     now = time.time_ns()
     try:
         os.utime(path, ns=(now, now))
@@ -151,9 +166,11 @@ def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> bool:
 
 def _prune(name: str, kept: Path, keep: int) -> None:
     """Keep ``kept`` (just written) and the ``keep - 1`` most recently used other files of
-    table ``name`` (latest modification time first, then name); remove the rest. Only regular
-    files named exactly as :func:`cache_path` names them (``<name>-<24 hex>.npz``) count and
-    are removed, nothing else."""
+    table ``name``; remove the rest. The other file this process used last (a hit, or its
+    previous write) comes first; then the latest modification time, then, for times a coarse
+    file system made equal, the later use by this process (files it did not use: before those
+    it did), then the name. Only regular files named exactly as :func:`cache_path` names them
+    (``<name>-<24 hex>.npz``) count and are removed, nothing else."""
     pattern = re.compile(re.escape(name) + r"-[0-9a-f]{24}\.npz")
     try:
         entries = list(kept.parent.iterdir())
@@ -166,11 +183,17 @@ def _prune(name: str, kept: Path, keep: int) -> None:
         try:
             if entry.is_symlink() or not entry.is_file():
                 continue
-            others.append((entry.stat().st_mtime_ns, entry.name, entry))
+            mtime = entry.stat().st_mtime_ns
         except OSError:  # gone meanwhile (another process pruned it)
             continue
-    others.sort(reverse=True)
-    for _, _, entry in others[keep - 1:]:
+        with _use_lock:
+            use = _uses.get(str(entry), 0)
+        others.append([False, mtime, use, entry.name, entry])
+    if others:
+        last = max(others, key=lambda o: o[2])
+        last[0] = last[2] > 0  # the file this process used last: never pushed out by the clock
+    others.sort(key=lambda o: o[:4], reverse=True)
+    for *_, entry in others[keep - 1:]:
         try:
             entry.unlink()
             log.debug("%s: removed (the %s tables keep %d files)", entry, name, keep)
