@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import htetran_opt.planning.pipeline as pipeline
+import htetran_opt.planning.run_tours as run_tours
 from htetran_opt.instances import random_room
 from htetran_opt.motion.pricing import MovePricing
 from htetran_opt.planning.objectives import combine
@@ -170,17 +171,84 @@ def test_best_neighbour_refuses_a_tour_of_other_tiles(region):
         v.best_neighbour(np.arange(len(sub) - 1))
 
 
-def test_a_move_without_a_finite_price_values_every_candidate_exactly(region):
+def _counting_assemble(monkeypatch):
+    """run_tours._assemble, recording the rows of each call."""
+    calls, plain = [], run_tours._assemble
+
+    def counted(order, pieces, rev):
+        calls.append(len(pieces))
+        return plain(order, pieces, rev)
+
+    monkeypatch.setattr(run_tours, "_assemble", counted)
+    return calls
+
+
+def _moves(t, closed):
+    nxt = np.roll(t, -1) if closed else t[1:]
+    return {(int(a), int(b)) for a, b in zip(t, nxt, strict=False)}
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_a_move_without_a_finite_price_is_left_out_not_valued_exactly(region, closed,
+                                                                      monkeypatch):
     cost, sub, pricing, objective = region
+    n = len(sub)
+    t = _tours(n, 1, 13)[0]
+    moves = _moves(t, closed)
+    # a pair of tiles the tour does not move between: some candidates do, never at a price
+    a, b = next((a, b) for a in range(1, n) for b in range(a + 1, n)
+                if (a, b) not in moves and (b, a) not in moves)
     cost = np.array(cost, dtype=float)
-    cost[1, 2] = cost[2, 1] = np.inf  # moves between tiles 1 and 2 never taken
-    v = RunValue(cost, sub, pricing, objective, True)
-    t = _tours(len(sub), 1, 13)[0]
+    cost[a, b] = cost[b, a] = np.inf
+    v = RunValue(cost, sub, pricing, objective, closed)
+    assert np.isfinite(v.scale)
     cand = _candidates(t)
     exact = v(cand)
     assert np.isinf(exact).any() and np.isfinite(exact).any()
+    calls = _counting_assemble(monkeypatch)
     k, row, val = v.best_neighbour(t)
-    assert k == int(np.argmin(exact)) and val == exact[k] and np.isfinite(val)
+    assert k == int(np.argmin(exact)) and val == exact[k] and np.array_equal(row, cand[k])
+    # only the candidates within the rounding margin of the best are built, not all
+    assert 1 <= sum(calls) <= len(cand) // 100
+    # near candidates only: the same, from the rows near_rows gives
+    rows = v.near_rows(t, 4)
+    near_exact = exact[rows]
+    assert np.isinf(near_exact).any()
+    calls.clear()
+    k, row, val = v.best_neighbour(t, neighbours=4)
+    assert k == rows[int(np.argmin(near_exact))] and val == near_exact.min()
+    assert np.array_equal(row, cand[k]) and 1 <= sum(calls) <= len(rows) // 10
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_a_tour_with_a_move_without_a_finite_price_is_valued_in_chunks(region, closed,
+                                                                       monkeypatch):
+    cost, sub, pricing, objective = region
+    n = len(sub)
+    t = _tours(n, 1, 13)[0]
+    cost = np.array(cost, dtype=float)
+    cost[t[3], t[4]] = np.inf  # the tour's own move: its prefix sums are no longer finite
+    v = RunValue(cost, sub, pricing, objective, closed)
+    cand = _candidates(t)
+    exact = v(cand)
+    assert np.isinf(exact).any() and np.isfinite(exact).any()
+    want = v.best_neighbour(t)
+    assert want[0] == int(np.argmin(exact)) and want[2] == exact[want[0]]
+    assert np.array_equal(want[1], cand[want[0]])
+    # a few candidates per chunk: the same answer to the bit, no chunk above its size
+    calls = _counting_assemble(monkeypatch)
+    monkeypatch.setattr(run_tours, "CHUNK_MOVES", 7 * n)
+    assert _same(v.best_neighbour(t), want)
+    assert len(calls) > 1 and max(calls) <= 7
+
+
+def test_a_matrix_without_finite_prices_gives_the_first_candidate(region):
+    cost, sub, pricing, objective = region
+    v = RunValue(np.full(np.shape(cost), np.inf), sub, pricing, objective, True)
+    t = _tours(len(sub), 1, 13)[0]
+    k, row, val = v.best_neighbour(t)
+    assert np.isinf(v(_candidates(t))).all()
+    assert k == 0 and val == np.inf and np.array_equal(row, _candidates(t)[0])
 
 
 def test_pieces_at_rows_make_those_candidates():

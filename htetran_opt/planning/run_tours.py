@@ -103,9 +103,9 @@ class RunValue:
         # the prefix-sum form prices every move apart (stop - apart) and every run as one
         self.rest = self.stop - self.apart
         longest = self._one(np.array([self.length.max(initial=0.0) * max(n, 1)]))[0]
-        #: the size of a tour's value terms, the unit of the rounding margin
-        self.scale = 1.0 + n * (np.abs(self.stop).max(initial=0.0)
-                                + np.abs(self.apart).max(initial=0.0)) + abs(longest)
+        #: the size of a tour's finite value terms, the unit of the rounding margin (a move
+        #: without a finite price makes the candidates using it infinite in both passes)
+        self.scale = 1.0 + n * (_finite_max(self.stop) + _finite_max(self.apart)) + abs(longest)
 
     def _one(self, length: np.ndarray) -> np.ndarray:
         """The objective value of straight drives of ``length`` [m] as one profile."""
@@ -184,16 +184,32 @@ class RunValue:
             rows = self.near_rows(order, NEIGHBOURS if neighbours is None else neighbours)
             pieces, rev = _pieces_at(order.size, rows)
             entries = True
-        if np.isfinite(self.scale):
+        with np.errstate(invalid="ignore"):  # inf - inf: a piece after an infinite move
             approx = self._approx(order, pieces, rev, sparse=entries is not None)
-            near = np.flatnonzero(approx <= approx.min() + 2.0 * MARGIN * self.scale)
-        else:  # a price without a size to round against: every candidate exactly
-            near = np.arange(len(pieces))
-        tours = _assemble(order, pieces[near], rev[near])
-        exact = self(tours)
-        k = int(np.argmin(exact))
-        row = int(near[k]) if rows is None else int(rows[near[k]])
-        return row, tours[k], float(exact[k])
+        finite = np.isfinite(approx)
+        # NaN (or -inf): a piece's prefix sums span a move of ``order`` without a finite
+        # price, its value unknown -- valued exactly; +inf: a candidate with such a move,
+        # infinite exactly too; none finite: maybe all infinite, and then the first wins
+        unknown = ~finite & (approx != np.inf)
+        if finite.any():
+            low = approx[finite].min()
+            near = np.flatnonzero(unknown | (approx <= low + 2.0 * MARGIN * self.scale))
+        else:
+            unknown[0] = True
+            near = np.flatnonzero(unknown)
+        # the near candidates built and valued exactly in chunks of at most CHUNK_MOVES moves
+        # (each value as valued alone); the first of equal values wins, as argmin takes it
+        best = None
+        step = max(1, CHUNK_MOVES // order.size)
+        for at in range(0, near.size, step):
+            part = near[at:at + step]
+            tours = _assemble(order, pieces[part], rev[part])
+            exact = self(tours)
+            k = int(np.argmin(exact))
+            if best is None or exact[k] < best[2]:
+                best = (int(part[k]), tours[k], float(exact[k]))
+        k, tour, val = best
+        return (k if rows is None else int(rows[k])), tour, val
 
     def neighbours(self, k: int) -> np.ndarray:
         """(n, k): per tile the k others nearest by the stop prices both ways (their sum;
@@ -393,6 +409,12 @@ class RunValue:
                 val = np.where(inner, val, 0.0)
             out[key] = val.ravel()
         return out
+
+
+def _finite_max(x: np.ndarray) -> float:
+    """The largest absolute finite entry of ``x`` (0 if none)."""
+    a = np.abs(x)
+    return float(a[np.isfinite(a)].max(initial=0.0))
 
 
 @lru_cache(maxsize=4)
