@@ -279,6 +279,49 @@ def _near_reference(v: RunValue, order, k) -> list[int]:
     return out
 
 
+def _near_rule_reference(v: RunValue, order, k) -> list[int]:
+    """The rows of _candidates(order) near_rows documents, by plain loops over the moves in
+    the order of their rows (each loop's tour checked against its row): a 2-opt reversing
+    positions i..j whose new move o[i-1] -> o[j] goes to one of o[i-1]'s k nearest or
+    o[i] -> o[j+1] to one of o[i]'s; an or-opt whose segment (first tile f, last l, as
+    driven) goes right after one of f's k nearest or right before one of l's."""
+    o = [int(x) for x in order]
+    n = len(o)
+    near = [set(r) for r in v.neighbours(k).tolist()]
+    cand = _candidates(np.array(o)).tolist()
+    rows = []
+
+    def after(p):
+        """The tile after position p of the tour (the first after a closed tour's last)."""
+        return o[p + 1] if p + 1 < n else (o[0] if v.closed else None)
+
+    def take(tour, hit):
+        assert cand[len(take.seen)] == tour
+        if hit:
+            rows.append(len(take.seen))
+        take.seen.append(tour)
+
+    take.seen = []
+    for i in range(1, n - 1):
+        for j in range(i + 1, n):
+            nxt = after(j)
+            take(o[:i] + o[i:j + 1][::-1] + o[j + 1:],
+                 o[j] in near[o[i - 1]] or (nxt is not None and nxt in near[o[i]]))
+    for size, rv in ((1, False), (2, False), (2, True), (3, False), (3, True)):
+        for i in range(1, n - size + 1):
+            seg = o[i:i + size][::-1] if rv else o[i:i + size]
+            rest = o[:i] + o[i + size:]
+            for kk in range(n):  # the segment goes right after o[kk]
+                if i - 1 <= kk < i + size:
+                    continue
+                at = rest.index(o[kk]) + 1
+                nxt = after(kk)
+                take(rest[:at] + seg + rest[at:],
+                     o[kk] in near[seg[0]] or (nxt is not None and nxt in near[seg[-1]]))
+    assert len(take.seen) == len(cand)
+    return rows
+
+
 @pytest.mark.parametrize("closed", [True, False])
 def test_near_rows_have_a_new_move_to_a_near_tile(region, closed):
     cost, sub, pricing, objective = region
@@ -286,10 +329,16 @@ def test_near_rows_have_a_new_move_to_a_near_tile(region, closed):
     n = len(sub)
     t = _tours(n, 1, 17)[0]
     assert np.array_equal(v.near_rows(t, n - 1), np.arange(len(_candidates(t))))
-    rows = v.near_rows(t, 3)
-    assert 0 < len(rows) < len(_candidates(t)) and np.all(np.diff(rows) > 0)
-    # each near row puts a near tile next to a moved end; rows without one are not there
-    assert set(rows.tolist()) <= set(_near_reference(v, t, 3))
+    for k in (1, 3, 6):
+        rows = v.near_rows(t, k)
+        assert 0 < len(rows) < len(_candidates(t)) and np.all(np.diff(rows) > 0)
+        # exactly the rows of the documented rule, 2-opt and or-opt rows both
+        want = _near_rule_reference(v, t, k)
+        assert rows.tolist() == want
+        two_opt = (n - 1) * (n - 2) // 2
+        assert np.any(rows < two_opt) and np.any(rows >= two_opt)
+        # each puts a near tile next to a moved end: a new move between near tiles
+        assert set(want) <= set(_near_reference(v, t, k))
 
 
 @pytest.mark.parametrize("closed", [True, False])
