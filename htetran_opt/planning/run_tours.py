@@ -14,19 +14,23 @@ combines them), and the tour is improved on that value by best-improvement 2-opt
 moves (segments of 1-3 tiles, either way round). The first tile stays first. Deterministic: no
 random choices.
 
-Every candidate of a step is valued at once, in two passes: first from the current tour's
-prefix sums (each candidate is at most four pieces of the current tour, some reversed, and
-only the runs at the pieces' ends change), which is exact up to rounding; then the few
-candidates within a rounding margin of the best are valued exactly (:meth:`RunValue.__call__`)
-and the best of them is taken -- the same candidate, to the last bit of its value, as valuing
-every candidate exactly.
+The candidates of a step are valued in two passes: first all at once from the current
+tour's prefix sums (each candidate is at most four pieces of the current tour, some reversed,
+and only the runs at the pieces' ends change), which is exact up to rounding; then the few
+candidates within a rounding margin of the best are built and valued exactly
+(:meth:`RunValue.__call__`, in chunks of CHUNK_MOVES moves) and the best of them is taken --
+the same candidate, to the last bit of its value, as valuing every candidate exactly. A move
+without a finite price makes the candidates using it infinite in both passes (the margin is
+measured on the finite prices); if the current tour drives one, the candidates whose prefix
+sums span it are valued exactly.
 
 A step of a region of n tiles has some 5.5 n^2 candidates. Up to DENSE_TILES (150) tiles every
-one is valued, as above. Larger regions value only the candidates with a new move from or to
-one of a tile's NEIGHBOURS (8) nearest by the stop prices both ways (:meth:`RunValue.near_rows`:
-a 2-opt whose new move out of the piece before, or out of the reversed piece, goes to one; an
-or-opt whose segment goes right after one or right before one), some 12 k n of them, from a
-piece table of only the pieces they use -- a step in O(k n) time and memory, not O(n^2); the
+one is valued, as above. Larger regions value only the candidates :meth:`RunValue.near_rows`
+gives for a tile's NEIGHBOURS (k = 8) nearest by the stop prices both ways (o the tour): a 2-opt
+reversing positions i..j whose new move o[i-1] -> o[j] goes to one of o[i-1]'s k nearest or
+o[i] -> o[j+1] to one of o[i]'s; an or-opt whose segment (first tile f, last l, as driven)
+goes right after one of f's k nearest or right before one of l's. Some 12 k n of them, valued
+from a piece table of only the pieces they use: a step in O(k n) time and memory, not O(n^2); the
 best of them is taken as above (deterministic, ties to the lowest row). The O(n^2) left is
 :class:`RunValue` itself (its per-pair tables: some 120 MB at 1000 tiles). Measured on the
 nearest+oropt tour of random_room(0, N) (time, seed 0; one call, CPU; peak memory of a step):
@@ -55,12 +59,12 @@ from htetran_opt.planning.objectives import _prices, combine
 #: Regions above this many tiles are left as the solver toured them: a call's time grows as
 #: n^2 (steps as n, each O(NEIGHBOURS n)), 3.9 s of CPU on a nearest+oropt tour of 695 tiles.
 MAX_TILES = 700
-#: Improving steps at most (each values every candidate at once).
+#: Improving steps at most (each one :meth:`RunValue.best_neighbour`).
 MAX_STEPS = 200
 #: Regions up to this many tiles value every candidate of a step; larger ones only those
-#: with a new move to one of the NEIGHBOURS nearest tiles (:meth:`RunValue.near_rows`).
+#: :meth:`RunValue.near_rows` gives for NEIGHBOURS nearest tiles.
 DENSE_TILES = 150
-#: The nearest tiles (by the stop prices both ways) a larger region's candidates move to.
+#: How many nearest tiles (by the stop prices both ways) :meth:`RunValue.near_rows` looks at.
 NEIGHBOURS = 8
 #: Directions closer than this (sine of the angle) count as one line, as in trajectories.runs.
 COLLINEAR_SIN = 1e-9
@@ -222,10 +226,12 @@ class RunValue:
         return self._near[:, :k]
 
     def near_rows(self, order: np.ndarray, k: int) -> np.ndarray:
-        """The rows (ascending, numbered as in :func:`_candidates`) of ``order``'s candidates
-        with a new move from or to one of a tile's k nearest (:meth:`neighbours`): a 2-opt
-        whose new move from the piece before or from the reversed piece goes to one, an
-        or-opt whose segment is put after one or before one. k >= n - 1: every row."""
+        """The rows (ascending, numbered as in :func:`_candidates`) of the candidates of
+        ``order`` (o) with one of these new moves to or from a tile's k nearest
+        (:meth:`neighbours`): a 2-opt reversing positions i..j whose new move o[i-1] -> o[j]
+        goes to one of o[i-1]'s or o[i] -> o[j+1] (o[0] after a closed tour's last tile) to
+        one of o[i]'s; an or-opt whose segment (first tile f, last l, as driven) goes right
+        after one of f's or right before one of l's. k >= n - 1: every row."""
         o = np.asarray(order, dtype=np.int64)
         n = o.size
         near = self.neighbours(k)
