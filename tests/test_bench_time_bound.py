@@ -44,10 +44,12 @@ def test_stop_bound_is_the_optimum_with_passes():
     assert want - len(arc) / tb.SCALE - 1e-9 <= value <= want + 1e-9  # rounded to 1e-4 s
 
 
-def test_stop_bound_keeps_the_proven_bound_when_cp_sat_ends_without_a_tour():
+def test_stop_bound_keeps_the_proven_bound_when_cp_sat_stops_early():
     arc, triples = _instance()
     value, status = tb.stop_bound(arc, triples, 0.7, 1e-9, list(range(len(arc))))
-    assert status == "unknown"  # stopped before any tour: still a bound, not an error
+    # stopped by the time limit before any tour (UNKNOWN) or with the hinted one only
+    # (FEASIBLE: how far CP-SAT gets in 1e-9 s is its own affair): a bound, not an error
+    assert status in ("unknown", "feasible")
     assert 0.0 <= value <= _brute(arc, triples, 0.7) + 1e-9
 
 

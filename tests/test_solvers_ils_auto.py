@@ -324,10 +324,20 @@ print(sorted(k for k in after if after[k] != before.get(k, 0)))
 
 def test_auto_leaves_no_numba_compiling_inside_its_budget():
     """After ``ils.warm()`` (auto's start-up step, before the budget) no ``auto`` run of any
-    kind compiles another kernel signature: the start-up is wholly outside the budget."""
+    kind compiles another kernel signature: the start-up is wholly outside the budget.
+
+    It runs in a fresh process (this one's kernels are compiled already). The kernels are
+    cached on disk (``solvers._jit``), so the child only loads them: on a cold numba cache
+    (a fresh CI machine) the compile, 20-30 s, is paid once, here, by the ``warm()`` below
+    (or by an earlier ILS test of this process, then it returns at once), never again by the
+    child (measured: alone on a cold cache 23.6 s in the child before, ~3 s after). Only where
+    numba can write no cache (``_jit`` warns) does every process, the child too, compile."""
     import subprocess
     import sys
 
+    from solvers.ils import warm
+
+    warm()  # a cold cache's compile paid in this process, written to disk
     proc = subprocess.run([sys.executable, "-c", WARM_CHILD], capture_output=True, text=True,
                           timeout=300, check=False)
     assert proc.returncode == 0, proc.stderr[-2000:]
