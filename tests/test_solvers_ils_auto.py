@@ -330,7 +330,7 @@ def test_auto_leaves_no_numba_compiling_inside_its_budget():
     cached on disk (``solvers._jit``), so the child only loads them: on a cold numba cache
     (a fresh CI machine) the compile, 20-30 s, is paid once, here, by the ``warm()`` below
     (or by an earlier ILS test of this process, then it returns at once), never again by the
-    child (measured: alone on a cold cache 23.6 s in the child before, ~3 s after). Only where
+    child (measured: alone on a cold cache 23.6 s in the child before, 3.6 s after). Only where
     numba can write no cache (``_jit`` warns) does every process, the child too, compile."""
     import subprocess
     import sys
