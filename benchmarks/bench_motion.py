@@ -97,10 +97,11 @@ def main() -> None:
                  f"({len(samples['sequential'][1]):,} samples) | {samples['blended'][0]:.2f} s "
                  f"({len(samples['blended'][1]):,} samples) |")
     with tempfile.TemporaryDirectory() as tmp:
-        for fmt, ext in (("csv", "csv"), ("json", "json"), ("rosbag", "bag")):
+        for fmt, ext in (("csv", "csv"), ("json", "json"), ("rosbag", None)):
             cells = []
             for mode in ("sequential", "blended"):
-                path = Path(tmp) / f"{mode}.{ext}"
+                # a ROS 2 bag is a folder, and its name must not end in .bag
+                path = Path(tmp) / (f"{mode}.{ext}" if ext else f"{mode}_bag")
                 t_e, _ = timed(lambda path=path, fmt=fmt, mode=mode:
                                tj.export(samples[mode][1], path, fmt))
                 cells.append(f"{t_e:.2f} s")
