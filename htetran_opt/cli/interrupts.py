@@ -22,9 +22,9 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from htetran_opt.cli.main import SIGNALS
 from solvers import stop
 
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 

@@ -16,8 +16,7 @@ from htetran_opt import __version__  # the package imports its names on first us
 if TYPE_CHECKING:
     import argparse
 
-#: The signals a command stops on (``interrupts`` handles them once it is imported; it
-#: imports them from here, the one definition).
+#: The signals a command stops on (``interrupts`` handles them once it is imported).
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
