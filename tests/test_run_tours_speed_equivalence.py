@@ -188,23 +188,31 @@ def _moves(t, closed):
     return {(int(a), int(b)) for a, b in zip(t, nxt, strict=False)}
 
 
-@pytest.mark.parametrize("closed", [True, False])
-def test_a_move_without_a_finite_price_is_left_out_not_valued_exactly(region, closed,
-                                                                      monkeypatch):
+def _with_inf(region, closed, set_inf):
+    """A region's RunValue with ``set_inf(cost, tour)`` making some prices infinite, the
+    tour, its candidates and their exact values (some infinite, some not)."""
     cost, sub, pricing, objective = region
-    n = len(sub)
-    t = _tours(n, 1, 13)[0]
-    moves = _moves(t, closed)
-    # a pair of tiles the tour does not move between: some candidates do, never at a price
-    a, b = next((a, b) for a in range(1, n) for b in range(a + 1, n)
-                if (a, b) not in moves and (b, a) not in moves)
+    t = _tours(len(sub), 1, 13)[0]
     cost = np.array(cost, dtype=float)
-    cost[a, b] = cost[b, a] = np.inf
+    set_inf(cost, t)
     v = RunValue(cost, sub, pricing, objective, closed)
-    assert np.isfinite(v.scale)
     cand = _candidates(t)
     exact = v(cand)
     assert np.isinf(exact).any() and np.isfinite(exact).any()
+    return v, t, cand, exact
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_a_move_without_a_finite_price_is_left_out_not_valued_exactly(region, closed,
+                                                                      monkeypatch):
+    def outside(cost, t):  # a pair the tour does not move between: some candidates do
+        moves = _moves(t, closed)
+        a, b = next((a, b) for a in range(1, len(t)) for b in range(a + 1, len(t))
+                    if (a, b) not in moves and (b, a) not in moves)
+        cost[a, b] = cost[b, a] = np.inf
+
+    v, t, cand, exact = _with_inf(region, closed, outside)
+    assert np.isfinite(v.scale)
     calls = _counting_assemble(monkeypatch)
     k, row, val = v.best_neighbour(t)
     assert k == int(np.argmin(exact)) and val == exact[k] and np.array_equal(row, cand[k])
@@ -223,15 +231,11 @@ def test_a_move_without_a_finite_price_is_left_out_not_valued_exactly(region, cl
 @pytest.mark.parametrize("closed", [True, False])
 def test_a_tour_with_a_move_without_a_finite_price_is_valued_in_chunks(region, closed,
                                                                        monkeypatch):
-    cost, sub, pricing, objective = region
-    n = len(sub)
-    t = _tours(n, 1, 13)[0]
-    cost = np.array(cost, dtype=float)
-    cost[t[3], t[4]] = np.inf  # the tour's own move: its prefix sums are no longer finite
-    v = RunValue(cost, sub, pricing, objective, closed)
-    cand = _candidates(t)
-    exact = v(cand)
-    assert np.isinf(exact).any() and np.isfinite(exact).any()
+    def own(cost, t):  # the tour's own move: its prefix sums are no longer finite
+        cost[t[3], t[4]] = np.inf
+
+    v, t, cand, exact = _with_inf(region, closed, own)
+    n = len(t)
     want = v.best_neighbour(t)
     assert want[0] == int(np.argmin(exact)) and want[2] == exact[want[0]]
     assert np.array_equal(want[1], cand[want[0]])
