@@ -327,9 +327,14 @@ def test_searched_together_as_one_at_a_time(office, robot):
     fresh = MovePricer(g, tiles, pricer.nodes)
     pairs = [tuple(p) for p in rng.integers(0, len(tiles), size=(30, 2)) if p[0] != p[1]]
     got = fresh.plan_searched(pairs + pairs[:3])
+    direct = MovePricer(g, tiles, pricer.nodes)  # plan() of a fresh pricer: the reference
     for (i, j), mv in zip(pairs, got, strict=False):
         if mv is not None:
             assert fresh.plan(i, j) is mv  # kept: plan answers from its cache
+            if mv.method != "search":  # a direct move joins them: plan_searched keeps it
+                want = direct.plan(i, j)
+                assert want.method == mv.method and want.terms == mv.terms
+                continue
             lb = float(fresh.lower_bound([i], [j])[0])
             want = alone.search(int(pricer.nodes.node[i]), int(pricer.nodes.node[j]),
                                 SEARCH_FACTOR * lb + SEARCH_SLACK)
