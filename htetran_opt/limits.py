@@ -54,14 +54,15 @@ MIN_SPEED = 0.01
 #: slowest drive pace (fraction of the planar limits) a plan may be given
 MIN_PACE = 0.05
 
+#: the longest time limit a solver or tiler accepts [s] (about 11.6 days); larger values
+#: overflow the back-ends' millisecond clocks
+MAX_TIME_LIMIT_S = 1e6
+
 
 def is_pace(value) -> bool:
     """A drive pace: a real number (not a bool) in [MIN_PACE, 1]."""
     return (not isinstance(value, bool) and isinstance(value, int | float)
             and math.isfinite(value) and MIN_PACE <= value <= 1)
-#: the longest time limit a solver or tiler accepts [s] (about 11.6 days); larger values
-#: overflow the back-ends' millisecond clocks
-MAX_TIME_LIMIT_S = 1e6
 
 
 def check_trajectory_samples(motion, rate_hz: float) -> None:
