@@ -124,22 +124,29 @@ class MovePricer:
 
     def plan_many(self, pairs) -> list[MovePlan]:
         """:meth:`plan` of many moves: the direct ones found vectorised, the rest searched."""
-        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-        todo = [k for k, (i, j) in enumerate(pairs.tolist()) if (i, j) not in self._cache]
-        searched = set()
-        if todo:
-            a, b = pairs[todo, 0], pairs[todo, 1]
-            n = self.nodes
-            _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
-                                                   n.offset[b], choice=True)
-            for i, j, v, q in zip(a.tolist(), b.tolist(), var, quarters, strict=True):
-                if v >= 0:
-                    self._cache[(i, j)] = self.g.direct_known(
-                        int(v), int(q), int(n.config[i]), n.offset[i], int(n.config[j]),
-                        n.offset[j])
-                else:
-                    searched.add((i, j))
-        return [self.plan(i, j, direct=(i, j) not in searched) for i, j in pairs.tolist()]
+        pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2).tolist()
+        searched = set(self._plan_direct([(i, j) for i, j in pairs
+                                          if (i, j) not in self._cache]))
+        return [self.plan(i, j, direct=(i, j) not in searched) for i, j in pairs]
+
+    def _plan_direct(self, keys) -> list[tuple[int, int]]:
+        """Plan and keep the direct move of every pair in ``keys`` (pairs of tile indices) that
+        one joins, found vectorised; returns the pairs that no direct move joins."""
+        if not keys:
+            return []
+        n = self.nodes
+        a, b = (np.array(v, dtype=np.int64) for v in zip(*keys, strict=True))
+        _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
+                                               n.offset[b], choice=True)
+        none = []
+        for (i, j), v, q in zip(keys, var.tolist(), quarters.tolist(), strict=True):
+            if v >= 0:
+                self._cache[(i, j)] = self.g.direct_known(
+                    int(v), int(q), int(n.config[i]), n.offset[i], int(n.config[j]),
+                    n.offset[j])
+            else:
+                none.append((i, j))
+        return none
 
     def dense(self, k: int = 24) -> np.ndarray:
         """(n, n) matrix: planned costs of the k nearest, lower bounds elsewhere."""
@@ -174,17 +181,11 @@ class MovePricer:
             if out[k] is None:
                 todo.setdefault(key, []).append(k)
         n = self.nodes
-        if todo:  # the pairs a direct move joins (memoised: callers priced them already)
-            a, b = (np.array(v, dtype=np.int64) for v in zip(*todo, strict=True))
-            _, var, quarters = self.g.direct_costs(n.config[a], n.offset[a], n.config[b],
-                                                   n.offset[b], choice=True)
-            for key, v, q in zip(list(todo), var.tolist(), quarters.tolist(), strict=True):
-                if v >= 0:
-                    i, j = key
-                    mv = self._cache[key] = self.g.direct_known(
-                        v, q, int(n.config[i]), n.offset[i], int(n.config[j]), n.offset[j])
-                    for k in todo.pop(key):
-                        out[k] = mv
+        # the pairs a direct move joins (direct_costs is memoised: callers priced them already)
+        no_direct = set(self._plan_direct(list(todo)))
+        for key in [key for key in todo if key not in no_direct]:
+            for k in todo.pop(key):
+                out[k] = self._cache[key]
         if todo:
             a, b = (np.array(v, dtype=np.int64) for v in zip(*todo, strict=True))
             limit = SEARCH_FACTOR * self.lower_bound(a, b) + SEARCH_SLACK
