@@ -41,7 +41,8 @@ PIECE_CELLS = 1.0
 #: The pieces of drives are checked in rounds (pieces 0, then 1-2, 3-6, the rest), each only
 #: for the drives not found blocked yet.
 PIECE_ROUNDS = (1, 3, 7, np.inf)
-#: Memoised drive checks are made this many drives a call at most (bounded memory).
+#: Memoised drive checks are made this many drives a call at most (bounded temporary arrays;
+#: the memo itself grows with the graph's life).
 DRIVE_BATCH = 2048
 #: Bounded searches run on the window of the map their cost limit can reach; sources are
 #: batched by blocks of this many cells a side.
@@ -438,8 +439,8 @@ class MoveGraph(DirectMoves, Clearances):
 
     def _drives_clear_memo(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         """:meth:`drives_clear`, memoised by the drives' exact end poses: searches from nearby
-        tiles straighten the same runs of drives again (about four checks in five at 50
-        tiles). Only the drives not met before are checked, in one call."""
+        tiles straighten the same runs of drives again. Only the drives not met before are
+        checked, in one call."""
         q_from = np.ascontiguousarray(q_from, dtype=float)
         q_to = np.ascontiguousarray(q_to, dtype=float)
         memo = self._drive_memo

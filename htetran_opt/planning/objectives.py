@@ -232,11 +232,10 @@ def objective_problem(problem, objective: str, robot, model: EnergyModel, sub, p
             near = nearest(sub.xy, kk)
             a = np.repeat(np.arange(n), near.shape[1])
             b = near.ravel()
-            keep = np.ones(len(a), dtype=bool)
             if known is not None:  # moves between unchanged tiles keep their known price
                 same = np.asarray(known[1], dtype=bool)
-                keep &= ~(same[a] & same[b])
-            a, b = a[keep], b[keep]
+                keep = ~(same[a] & same[b])
+                a, b = a[keep], b[keep]
         if kk > 0:
             sel, ts, es = _searched(pricer, pricing, a, b)
             cost[a[sel], b[sel]] = combine(objective, pricing, ts, es)

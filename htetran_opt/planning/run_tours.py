@@ -183,13 +183,12 @@ class RunValue:
                              f" got shape {order.shape}")
         if self.n <= DENSE_TILES and neighbours is None:
             pieces, rev = _pieces(order.size)
-            rows, entries = None, None
+            rows = None
         else:
             rows = self.near_rows(order, NEIGHBOURS if neighbours is None else neighbours)
             pieces, rev = _pieces_at(order.size, rows)
-            entries = True
         with np.errstate(invalid="ignore"):  # inf - inf: a piece after an infinite move
-            approx = self._approx(order, pieces, rev, sparse=entries is not None)
+            approx = self._approx(order, pieces, rev, sparse=rows is not None)
         finite = np.isfinite(approx)
         # NaN (or -inf): a piece's prefix sums span a move of ``order`` without a finite
         # price, its value unknown -- valued exactly; +inf: a candidate with such a move,
