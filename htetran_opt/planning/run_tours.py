@@ -32,17 +32,8 @@ o[i] -> o[j+1] to one of o[i]'s; an or-opt whose segment (first tile f, last l, 
 goes right after one of f's k nearest or right before one of l's. Some 12 k n of them, valued
 from a piece table of only the pieces they use: a step in O(k n) time and memory, not O(n^2); the
 best of them is taken as above (deterministic, ties to the lowest row). The O(n^2) left is
-:class:`RunValue` itself (its per-pair tables: some 120 MB at 1000 tiles). Measured on the
-nearest+oropt tour of random_room(0, N) (time, seed 0; one call, CPU; peak memory of a step):
-203 tiles 2.49 s (195 MB) -> 0.18 s (12 MB), 300 tiles 12.6 s (445 MB) -> 0.71 s (21 MB), 499
-tiles 77 s (1.24 GB) -> 1.8 s (40 MB); the same driven values at 203 and 300 tiles as with
-every candidate, 0.05 % worse at 499 (1325.15 s against 1324.44 s, from 1375.63 s); 695 tiles
-3.9 s, 1002 tiles 10.6 s (118 steps; MAX_STEPS is not reached). In the time plans of those
-rooms (default solver), now re-ordered above 150 tiles, the longest of refine's calls takes
-0.12 s of CPU at 151 tiles (34 calls), 0.25 s at 203 (26), 0.47 s at 300 (38), 1.43 s at 499
-(18) and 2.98 s at 695 (50 calls, 88 s of a 455 s plan); the driven time goes 524.6 -> 503.9 s
-(151 tiles), 584.4 -> 570.4 s (203), 1217.1 -> 1195.9 s (300), 1544.0 -> 1510.0 s (499),
-1933.5 -> 1893.5 s (695; the plan's CPU 382 -> 455 s).
+:class:`RunValue` itself (its per-pair tables). What this costs and gains, as measured when
+it was written (one-off scripts, not kept), is in the messages of commits 9c61dc7 and 1a53aa1.
 Regions above MAX_TILES are left as the solver toured them. Regions above the pipeline's
 DENSE_MAX_TILES have sparse problems, which are not re-ordered at all.
 """
